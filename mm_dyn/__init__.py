@@ -1,0 +1,68 @@
+"""mm-dyn: full-state modelling, motion planning and control of mobile manipulators.
+
+Load a robot from its URDF, get its full-state dynamics with the platform-arm
+interaction and the wheels' nonholonomic constraints, simulate it under a
+controller::
+
+    import mm_dyn
+    robot = mm_dyn.load("planar_2dof")
+    q, v = robot.neutral(), [1.0, 2.0, 0.0, 0.0]   # wheel speeds, arm joint speeds
+    vdot = robot.forward_dynamics(q, v, tau=[0.0, 0.0, 0.0, 0.0])
+"""
+
+from .constraints import PlatformConstraint, ResolvedWheel
+from .dynamics import MODEL_VARIANTS, PartitionedDynamics, ReducedDynamics
+from .exceptions import (
+    FrameNotFoundError,
+    InvalidArgumentError,
+    JointNotFoundError,
+    MmDynError,
+    ModelVariantError,
+    NonFiniteError,
+    PlatformError,
+    ShapeError,
+    SimulationError,
+    SingularConfigurationError,
+    UnknownRobotError,
+    URDFError,
+    WheelError,
+)
+from .platforms import DifferentialDrive, Omnidirectional, Platform, Wheel
+from .robot import MobileManipulator, bundled_robots, compose, example_robot_data_urdf, load, urdf_directory
+from .simulation import Trajectory, simulate
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "MODEL_VARIANTS",
+    "DifferentialDrive",
+    "FrameNotFoundError",
+    "InvalidArgumentError",
+    "JointNotFoundError",
+    "MmDynError",
+    "MobileManipulator",
+    "ModelVariantError",
+    "NonFiniteError",
+    "Omnidirectional",
+    "PartitionedDynamics",
+    "Platform",
+    "PlatformConstraint",
+    "PlatformError",
+    "ReducedDynamics",
+    "ResolvedWheel",
+    "ShapeError",
+    "SimulationError",
+    "SingularConfigurationError",
+    "Trajectory",
+    "URDFError",
+    "UnknownRobotError",
+    "Wheel",
+    "WheelError",
+    "__version__",
+    "bundled_robots",
+    "compose",
+    "example_robot_data_urdf",
+    "load",
+    "simulate",
+    "urdf_directory",
+]

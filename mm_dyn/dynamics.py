@@ -1,0 +1,375 @@
+"""Full-state dynamics in minimal coordinates, its platform/arm partition and the reduced model.
+
+Unconstrained dynamics of the whole tree (Pinocchio CRBA/RNEA), with the
+wheels' constraint forces A(q)ᵀλ:
+
+.. math:: M(q)\\ddot q + C(q,\\dot q)\\dot q + g(q) + D\\dot q = E\\tau + A^T(q)\\lambda
+
+partitioned into platform coordinates q_p = (x, y, phi, wheel angles) and arm
+coordinates q_m (Eq. 9a,b):
+
+.. math::
+    M = \\begin{bmatrix} M_p & D_p \\\\ D_m & M_m \\end{bmatrix},\\quad
+    C\\dot q = \\begin{bmatrix} C_p \\\\ C_m \\end{bmatrix},\\quad
+    C_p = C_{p1}(\\dot q_p) + C_{p2}, \\ C_m = C_{m1}(\\dot q_m) + C_{m2}
+
+where C_p1 (C_m1) is the velocity term with the arm's (platform's) speeds set to
+zero and C_p2, C_m2 the velocity coupling. With q' = F(q) v and
+q'' = F v' + F'v, premultiplying by Fᵀ removes λ (Eq. 11-13):
+
+.. math::
+    K(q)\\,\\dot v = S(q)\\,\\tau + C(q, v),\\quad K = F^T M F,\\quad S = F^T E,
+    \\quad C = -F^T\\,(M \\dot F v + C\\dot q + g + D\\dot q)
+
+and the state-space form x' = a(x) + B(x) τ with x = [q; v] (Eq. 12-13):
+a = [F v; K⁻¹C], B = [0; K⁻¹S].
+
+Model variants (``model=`` everywhere):
+
+- ``"full"``: everything above;
+- ``"no_coupling"``: D_p, D_m, C_p2 and C_m2 dropped;
+- ``"decoupled"``: as ``"no_coupling"``, and the platform block (M_p, C_p1, its
+  gravity) computed as if the platform carried no arm.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from scipy.linalg.lapack import dposv
+
+from .exceptions import InvalidArgumentError, SingularConfigurationError
+
+MODEL_VARIANTS: tuple[str, ...] = ("decoupled", "full", "no_coupling")
+
+
+@dataclass(frozen=True)
+class PartitionedDynamics:
+    """Platform, arm and interaction blocks of the dynamics at (q, q') (Eq. 9a,b).
+
+    Index sets are :attr:`~mm_dyn.MobileManipulator.platform_indices` (p) and
+    :attr:`~mm_dyn.MobileManipulator.arm_indices` (m). Forces in [N] or [N·m].
+
+    Attributes:
+        M_p: Platform inertia, shape (n_p, n_p).
+        D_p: Arm-to-platform inertia coupling, shape (n_p, n_m).
+        D_m: Platform-to-arm inertia coupling, shape (n_m, n_p) (= D_pᵀ).
+        M_m: Arm inertia, shape (n_m, n_m).
+        C_p: Platform velocity term (Coriolis and centrifugal), shape (n_p,).
+        C_m: Arm velocity term, shape (n_m,).
+        C_p1: C_p with the arm at rest (q'_m = 0).
+        C_p2: C_p - C_p1, the velocity coupling.
+        C_m1: C_m with the platform at rest (q'_p = 0).
+        C_m2: C_m - C_m1, the velocity coupling.
+        g_p: Gravity on the platform coordinates.
+        g_m: Gravity on the arm coordinates.
+        friction_p: Viscous friction D q' on the platform coordinates.
+        friction_m: Viscous friction on the arm coordinates.
+    """
+
+    M_p: np.ndarray
+    D_p: np.ndarray
+    D_m: np.ndarray
+    M_m: np.ndarray
+    C_p: np.ndarray
+    C_m: np.ndarray
+    C_p1: np.ndarray
+    C_p2: np.ndarray
+    C_m1: np.ndarray
+    C_m2: np.ndarray
+    g_p: np.ndarray
+    g_m: np.ndarray
+    friction_p: np.ndarray
+    friction_m: np.ndarray
+
+
+@dataclass(frozen=True)
+class ReducedDynamics:
+    """The reduced dynamics K v' = S τ + C at one state (Eq. 11-13), for one model variant.
+
+    Attributes:
+        variant: ``"full"``, ``"no_coupling"`` or ``"decoupled"``.
+        q: Minimal coordinates, shape (n,).
+        v: Reduced velocity, shape (nv,).
+        qdot: q' = F v, shape (n,).
+        F: Null-space basis F(q), shape (n, nv).
+        Fdot_v: Drift F'(q, v) v, shape (n,) [rad/s² or m/s²].
+        M: Mass matrix of the variant, shape (n, n).
+        h: Velocity, gravity and friction terms of the variant, shape (n,).
+        K: Reduced inertia Fᵀ M F, shape (nv, nv), symmetric positive definite.
+        S: Reduced input matrix Fᵀ E, shape (nv, nu).
+        C: Reduced bias -Fᵀ(M F'v + h), shape (nv,).
+    """
+
+    variant: str
+    q: np.ndarray
+    v: np.ndarray
+    qdot: np.ndarray
+    F: np.ndarray
+    Fdot_v: np.ndarray
+    M: np.ndarray
+    h: np.ndarray
+    K: np.ndarray
+    S: np.ndarray
+    C: np.ndarray
+
+    def forward(self, tau: np.ndarray) -> np.ndarray:
+        """v' = K⁻¹ (S τ + C) ∈ R^{nv}."""
+        return _spd_solve(self.K, self.S @ np.asarray(tau, dtype=float) + self.C)
+
+    def inverse(self, vdot: np.ndarray) -> np.ndarray:
+        """τ with S τ = K v' - C (least-norm where S has more columns than rows) ∈ R^{nu}."""
+        return _solve_inputs(self.S, self.K @ np.asarray(vdot, dtype=float) - self.C)
+
+    def qddot(self, vdot: np.ndarray) -> np.ndarray:
+        """q'' = F v' + F'v ∈ R^n."""
+        return self.F @ vdot + self.Fdot_v
+
+
+def _spd_solve(K: np.ndarray, b: np.ndarray) -> np.ndarray:
+    _, x, info = dposv(K, b)
+    if info != 0:
+        raise SingularConfigurationError(
+            "the reduced inertia K = Fᵀ M F",
+            np.linalg.cond(K),
+            "K must be positive definite; check link masses and the wheel geometry",
+        )
+    return x
+
+
+def _solve_inputs(S: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    if S.shape[0] == S.shape[1]:
+        try:
+            return np.linalg.solve(S, rhs)
+        except np.linalg.LinAlgError as exc:
+            raise SingularConfigurationError("the reduced input matrix S = Fᵀ E", np.inf) from exc
+    tau, *_ = np.linalg.lstsq(S, rhs, rcond=None)
+    res = S @ tau - rhs
+    if np.abs(res).max(initial=0.0) > 1e-8 * max(1.0, np.abs(rhs).max()):
+        raise InvalidArgumentError(
+            "vdot", rhs, "an acceleration the inputs can produce (the platform is under-actuated)"
+        )
+    return tau
+
+
+class DynamicsMixin:
+    """Dynamics methods of :class:`~mm_dyn.MobileManipulator`."""
+
+    def _setup_dynamics(self) -> None:
+        m = self.model
+        self._zeros_n = np.zeros(self.n)
+        self._p = self.platform_indices
+        self._m = self.arm_indices
+        self._p_mask = np.zeros(self.n, dtype=bool)
+        self._p_mask[self._p] = True
+        # Platform as if it carried no arm: every body moved by an arm joint is massless.
+        arm_joints = {self._joint_of_index[i] for i in self.arm_indices}
+        model0 = m.copy()
+        for jid in range(1, m.njoints):
+            if jid in arm_joints or any(s in arm_joints for s in m.supports[jid]):
+                model0.inertias[jid] = pin.Inertia.Zero()
+        self.platform_only_model = model0
+        self._data0 = model0.createData()
+        self._E_rows = self.input_indices
+
+    # -- unreduced terms ---------------------------------------------------------------------
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        """M(q) ∈ R^{n×n} [kg, kg·m, kg·m²] (CRBA), symmetric positive definite."""
+        q = self._check_q(q)
+        return pin.crba(self.model, self.data, self._to_pin(q)).copy()
+
+    def coriolis_matrix(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+        """C(q, q') ∈ R^{n×n} with M' - 2C skew-symmetric (Pinocchio's Christoffel form)."""
+        q = self._check_q(q)
+        qdot = self._check_qdot(qdot)
+        return pin.computeCoriolisMatrix(self.model, self.data, self._to_pin(q), qdot).copy()
+
+    def gravity(self, q: np.ndarray) -> np.ndarray:
+        """g(q) ∈ R^n, generalized gravity [N, N·m]."""
+        q = self._check_q(q)
+        return pin.computeGeneralizedGravity(self.model, self.data, self._to_pin(q)).copy()
+
+    def friction(self, qdot: np.ndarray) -> np.ndarray:
+        """D q' ∈ R^n: viscous friction from the URDF's joint damping [N, N·m]."""
+        return self.damping * self._check_qdot(qdot)
+
+    def bias_forces(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+        """h(q, q') = C(q, q') q' + g(q) + D q' ∈ R^n (RNEA with q'' = 0)."""
+        q = self._check_q(q)
+        qdot = self._check_qdot(qdot)
+        return pin.rnea(self.model, self.data, self._to_pin(q), qdot, self._zeros_n) + self.damping * qdot
+
+    def kinetic_energy(self, q: np.ndarray, qdot: np.ndarray) -> float:
+        """½ q'ᵀ M(q) q' [J]."""
+        q = self._check_q(q)
+        qdot = self._check_qdot(qdot)
+        return float(pin.computeKineticEnergy(self.model, self.data, self._to_pin(q), qdot))
+
+    def potential_energy(self, q: np.ndarray) -> float:
+        """Gravitational potential energy [J] (zero at the world origin's height)."""
+        q = self._check_q(q)
+        return float(pin.computePotentialEnergy(self.model, self.data, self._to_pin(q)))
+
+    def total_energy(self, q: np.ndarray, v: np.ndarray) -> float:
+        """Kinetic plus potential energy at (q, v) [J]."""
+        qdot = self.qdot(q, v)
+        return self.kinetic_energy(q, qdot) + self.potential_energy(q)
+
+    def partition(self, q: np.ndarray, qdot: np.ndarray) -> PartitionedDynamics:
+        """The platform/arm/interaction blocks of Eq. (9a,b) at (q, q')."""
+        q = self._check_q(q)
+        qdot = self._check_qdot(qdot)
+        qp = self._to_pin(q)
+        M = pin.crba(self.model, self.data, qp).copy()
+        g = pin.computeGeneralizedGravity(self.model, self.data, qp).copy()
+        c = pin.rnea(self.model, self.data, qp, qdot, self._zeros_n) - g
+        c_p_only = pin.rnea(self.model, self.data, qp, np.where(self._p_mask, qdot, 0.0), self._zeros_n) - g
+        c_m_only = pin.rnea(self.model, self.data, qp, np.where(self._p_mask, 0.0, qdot), self._zeros_n) - g
+        p, m = self._p, self._m
+        fr = self.damping * qdot
+        return PartitionedDynamics(
+            M_p=M[np.ix_(p, p)],
+            D_p=M[np.ix_(p, m)],
+            D_m=M[np.ix_(m, p)],
+            M_m=M[np.ix_(m, m)],
+            C_p=c[p],
+            C_m=c[m],
+            C_p1=c_p_only[p],
+            C_p2=c[p] - c_p_only[p],
+            C_m1=c_m_only[m],
+            C_m2=c[m] - c_m_only[m],
+            g_p=g[p],
+            g_m=g[m],
+            friction_p=fr[p],
+            friction_m=fr[m],
+        )
+
+    def _variant_terms(self, qp: np.ndarray, qdot: np.ndarray, variant: str) -> tuple[np.ndarray, np.ndarray]:
+        """(M, h) of a model variant at Pinocchio configuration qp; h includes gravity and friction."""
+        model, data = self.model, self.data
+        M = pin.crba(model, data, qp).copy()
+        fr = self.damping * qdot
+        if variant == "full":
+            return M, pin.rnea(model, data, qp, qdot, self._zeros_n) + fr
+        mask = self._p_mask
+        qd_p = np.where(mask, qdot, 0.0)
+        qd_m = np.where(mask, 0.0, qdot)
+        h_m = pin.rnea(model, data, qp, qd_m, self._zeros_n)
+        if variant == "no_coupling":
+            h_p = pin.rnea(model, data, qp, qd_p, self._zeros_n)
+            M_p = M
+        else:  # decoupled
+            h_p = pin.rnea(self.platform_only_model, self._data0, qp, qd_p, self._zeros_n)
+            M_p = pin.crba(self.platform_only_model, self._data0, qp)
+        Mv = np.where(np.logical_and.outer(mask, mask), M_p, 0.0)
+        Mv += np.where(np.logical_and.outer(~mask, ~mask), M, 0.0)
+        return Mv, np.where(mask, h_p, h_m) + fr
+
+    def variant_terms(self, q: np.ndarray, qdot: np.ndarray, model: str = "full") -> tuple[np.ndarray, np.ndarray]:
+        """(M, h) ∈ R^{n×n} × R^n of a model variant, with h = velocity + gravity + friction terms."""
+        q = self._check_q(q)
+        qdot = self._check_qdot(qdot)
+        return self._variant_terms(self._to_pin(q), qdot, self._check_variant(model))
+
+    # -- reduced model ------------------------------------------------------------------------
+    def reduced_dynamics(self, q: np.ndarray, v: np.ndarray, model: str = "full") -> ReducedDynamics:
+        """K, S, C of Eq. (11)-(13) at (q, v) for a model variant."""
+        q = self._check_q(q)
+        v = self._check_v(v)
+        return self._reduced(q, v, self._check_variant(model))
+
+    def _reduced(self, q: np.ndarray, v: np.ndarray, variant: str) -> ReducedDynamics:
+        cons = self.constraint
+        phi = q[2]
+        F = cons.basis(phi)
+        qdot = F @ v
+        Fdv = cons.basis_derivative(phi, qdot[2]) @ v
+        qp = self._to_pin(q)
+        M, h = self._variant_terms(qp, qdot, variant)
+        MF = M @ F
+        K = F.T @ MF
+        C = -(F.T @ (M @ Fdv + h))
+        S = F[self._E_rows].T
+        return ReducedDynamics(variant, q, v, qdot, F, Fdv, M, h, K, S, C)
+
+    def forward_dynamics(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, model: str = "full") -> np.ndarray:
+        """v' ∈ R^{nv} from K v' = S τ + C (Eq. 11) [rad/s², m/s²].
+
+        Args:
+            q: Minimal coordinates, shape (n,).
+            v: Reduced velocity, shape (nv,).
+            tau: Inputs in the order of :attr:`input_names`, shape (nu,) [N·m, N].
+            model: ``"full"``, ``"no_coupling"`` or ``"decoupled"``.
+        """
+        q = np.asarray(q, dtype=float)
+        v = np.asarray(v, dtype=float)
+        tau = np.asarray(tau, dtype=float)
+        if q.shape != (self.n,) or v.shape != (self.nv,) or tau.shape != (self.nu,):
+            self._check_q(q)
+            self._check_v(v)
+            self._check_tau(tau)
+        if model == "full":
+            out = self._fd_full(q, v, tau)
+        else:
+            out = self._reduced(q, v, self._check_variant(model)).forward(tau)
+        if not np.isfinite(out).all():
+            # NaN/inf propagate: name the argument that carried them.
+            self._check_q(q)
+            self._check_v(v)
+            self._check_tau(tau)
+        return out
+
+    def _fd_full(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """Fast path of the full model: one CRBA, one RNEA (with q'' = F'v), one Cholesky solve."""
+        cons = self.constraint
+        phi = q[2]
+        F = cons.basis(phi)
+        qdot = F @ v
+        Fdv = cons.basis_derivative(phi, qdot[2]) @ v
+        qp = self._to_pin(q)
+        b = pin.rnea(self.model, self.data, qp, qdot, Fdv)
+        M = pin.crba(self.model, self.data, qp)
+        if self._has_friction:
+            b = b + self.damping * qdot
+        rhs = F[self._E_rows].T @ tau - F.T @ b
+        _, vdot, info = dposv(F.T @ (M @ F), rhs)
+        if info != 0:
+            raise SingularConfigurationError("the reduced inertia K = Fᵀ M F", np.inf)
+        return vdot
+
+    def inverse_dynamics(self, q: np.ndarray, v: np.ndarray, vdot: np.ndarray, model: str = "full") -> np.ndarray:
+        """τ ∈ R^{nu} that produces v' at (q, v): S τ = K v' - C [N·m, N]."""
+        vdot = self._check_v(vdot, "vdot")
+        return self.reduced_dynamics(q, v, model).inverse(vdot)
+
+    def state_space(self, x: np.ndarray, model: str = "full") -> tuple[np.ndarray, np.ndarray]:
+        """a(x) ∈ R^{n+nv} and B(x) ∈ R^{(n+nv)×nu} of x' = a(x) + B(x) τ, x = [q; v] (Eq. 12-13)."""
+        from ._validation import as_vector
+
+        x = as_vector("x", x, self.n + self.nv, hint="x = [q; v]")
+        r = self.reduced_dynamics(x[: self.n], x[self.n :], model)
+        a = np.concatenate([r.qdot, _spd_solve(r.K, r.C)])
+        KiS = np.linalg.solve(r.K, r.S)
+        B = np.vstack([np.zeros((self.n, self.nu)), KiS])
+        return a, B
+
+    def reduced_coriolis_matrix(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """C_r = Fᵀ (M F' + C F) ∈ R^{nv×nv}, with K' - 2 C_r skew-symmetric (ERRATA)."""
+        q = self._check_q(q)
+        v = self._check_v(v)
+        F = self.constraint.basis(q[2])
+        qdot = F @ v
+        Fd = self.constraint.basis_derivative(q[2], qdot[2])
+        qp = self._to_pin(q)
+        M = pin.crba(self.model, self.data, qp).copy()
+        C = pin.computeCoriolisMatrix(self.model, self.data, qp, qdot)
+        return F.T @ (M @ Fd + C @ F)
+
+    def constrained_acceleration(
+        self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, model: str = "full"
+    ) -> np.ndarray:
+        """q'' = F v' + F'v ∈ R^n under the wheel constraints."""
+        r = self.reduced_dynamics(q, v, model)
+        return r.qddot(r.forward(self._check_tau(tau)))

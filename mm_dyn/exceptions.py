@@ -1,0 +1,204 @@
+"""Exceptions of mm-dyn.
+
+Every error the library raises on purpose derives from :class:`MmDynError`, so a
+caller can catch them all with one clause. Each subclass keeps the offending
+values as attributes, and its message names the problem and the valid options.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+
+class MmDynError(Exception):
+    """Root of every exception raised by mm-dyn."""
+
+
+def _options(options: Iterable[str], limit: int = 12) -> str:
+    names = list(options)
+    shown = ", ".join(repr(n) for n in names[:limit])
+    if len(names) > limit:
+        shown += f", ... ({len(names)} in all)"
+    return shown
+
+
+class URDFError(MmDynError):
+    """A robot description is missing, unreadable or malformed.
+
+    Attributes:
+        source: The path or name that was given.
+    """
+
+    def __init__(self, source: object, reason: str) -> None:
+        self.source = source
+        self.reason = reason
+        super().__init__(f"cannot load robot description {source!r}: {reason}")
+
+
+class UnknownRobotError(URDFError):
+    """A bundled robot name that does not exist.
+
+    Attributes:
+        name: The name that was given.
+        options: The bundled names.
+    """
+
+    def __init__(self, name: str, options: Sequence[str]) -> None:
+        self.name = name
+        self.options = tuple(options)
+        MmDynError.__init__(
+            self,
+            f"unknown robot {name!r}: neither a bundled robot nor an existing URDF file; "
+            f"bundled robots are {_options(options)}",
+        )
+        self.source = name
+        self.reason = "unknown robot"
+
+
+class JointNotFoundError(MmDynError, KeyError):
+    """A joint name that the model does not have.
+
+    Attributes:
+        name: The name that was given.
+        options: Joint names of the model.
+    """
+
+    def __init__(self, name: str, options: Sequence[str], role: str = "joint") -> None:
+        self.name = name
+        self.options = tuple(options)
+        self.role = role
+        self.message = f"unknown {role} {name!r}; the model's joints are {_options(options, 60)}"
+        Exception.__init__(self, self.message)
+
+    def __str__(self) -> str:
+        return self.message
+
+
+class FrameNotFoundError(MmDynError, KeyError):
+    """A frame name that the model does not have.
+
+    Attributes:
+        name: The name that was given.
+        options: Frame names of the model (body and operational frames).
+    """
+
+    def __init__(self, name: str, options: Sequence[str]) -> None:
+        self.name = name
+        self.options = tuple(options)
+        self.message = f"unknown frame {name!r}; valid frames include {_options(options, 40)}"
+        Exception.__init__(self, self.message)
+
+    def __str__(self) -> str:
+        return self.message
+
+
+class WheelError(MmDynError):
+    """A wheel specification that cannot be used.
+
+    Attributes:
+        joint: The wheel joint's name.
+    """
+
+    def __init__(self, joint: str, reason: str) -> None:
+        self.joint = joint
+        self.reason = reason
+        super().__init__(f"wheel {joint!r}: {reason}")
+
+
+class PlatformError(MmDynError):
+    """A platform whose constraints do not give a usable reduced velocity."""
+
+
+class ShapeError(MmDynError, ValueError):
+    """An array argument has the wrong shape.
+
+    Attributes:
+        name: The argument's name.
+        expected: The expected shape.
+        actual: The shape that was given.
+    """
+
+    def __init__(self, name: str, expected: tuple, actual: tuple, hint: str = "") -> None:
+        self.name = name
+        self.expected = tuple(expected)
+        self.actual = tuple(actual)
+        msg = f"{name} has shape {self.actual}, expected {self.expected}"
+        if hint:
+            msg += f" ({hint})"
+        super().__init__(msg)
+
+
+class NonFiniteError(MmDynError, ValueError):
+    """An array argument holds NaN or infinite entries.
+
+    Attributes:
+        name: The argument's name.
+        indices: Indices of the offending entries.
+        labels: Names of the offending entries, where known.
+    """
+
+    def __init__(self, name: str, indices: Sequence[int], labels: Sequence[str] = ()) -> None:
+        self.name = name
+        self.indices = tuple(int(i) for i in indices)
+        self.labels = tuple(labels)
+        where = ", ".join(self.labels) if self.labels else str(list(self.indices))
+        super().__init__(f"{name} holds NaN or inf at {where}")
+
+
+class ModelVariantError(MmDynError, ValueError):
+    """An unknown dynamic-model variant.
+
+    Attributes:
+        variant: The name that was given.
+        options: The valid names.
+    """
+
+    def __init__(self, variant: object, options: Sequence[str]) -> None:
+        self.variant = variant
+        self.options = tuple(options)
+        super().__init__(f"unknown model variant {variant!r}; valid variants are {_options(options)}")
+
+
+class SingularConfigurationError(MmDynError):
+    """A matrix that the computation must invert is singular at this state.
+
+    Attributes:
+        what: The matrix.
+        condition: Its condition number (inf when exactly singular).
+    """
+
+    def __init__(self, what: str, condition: float, hint: str = "") -> None:
+        self.what = what
+        self.condition = float(condition)
+        msg = f"{what} is singular at this configuration (condition number {self.condition:.3g})"
+        if hint:
+            msg += f": {hint}"
+        super().__init__(msg)
+
+
+class SimulationError(MmDynError):
+    """A simulation that cannot go on (diverged state, bad controller output).
+
+    Attributes:
+        time: The time [s] at which it stopped.
+    """
+
+    def __init__(self, time: float, reason: str) -> None:
+        self.time = float(time)
+        self.reason = reason
+        super().__init__(f"simulation stopped at t = {time:.6g} s: {reason}")
+
+
+class InvalidArgumentError(MmDynError, ValueError):
+    """An argument outside its valid range or set.
+
+    Attributes:
+        name: The argument's name.
+        value: The value that was given.
+    """
+
+    def __init__(self, name: str, value: object, expected: str) -> None:
+        self.name = name
+        self.value = value
+        self.expected = expected
+        super().__init__(f"{name} = {value!r} is invalid: expected {expected}")

@@ -1,0 +1,215 @@
+"""Closed-loop simulation of the reduced dynamics: :func:`simulate` and :class:`Trajectory`.
+
+The state is x = [q; v] and its derivative
+
+.. math:: \\dot q = F(q)\\,v, \\qquad \\dot v = K^{-1}(S\\tau + C), \\qquad \\tau = \\kappa(t, q, v)
+
+is integrated with fixed-step fourth-order Runge-Kutta (the controller κ is
+evaluated at every stage, as a continuous-time law) or with SciPy's adaptive
+Dormand-Prince integrators. The wheel constraints hold by construction
+(q' = F v at every stage), so along the trajectory A(q) q' = 0 up to round-off.
+"""
+
+from __future__ import annotations
+
+import sys
+import time as _time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._validation import as_positive, as_vector
+from .exceptions import InvalidArgumentError, ShapeError, SimulationError
+
+Controller = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
+METHODS: tuple[str, ...] = ("DOP853", "RK45", "rk4")
+
+
+@dataclass
+class Trajectory:
+    """A simulated (or planned) motion sampled on a time grid.
+
+    Attributes:
+        robot: The plant's :class:`~mm_dyn.MobileManipulator`.
+        t: Times [s], shape (N,).
+        q: Minimal coordinates, shape (N, n).
+        v: Reduced velocities, shape (N, nv).
+        qdot: q' = F(q) v, shape (N, n).
+        tau: Inputs applied at each sample, shape (N, nu) [N·m, N].
+        ee_position: End-effector world position, shape (N, 3) [m].
+        wall_time: Seconds spent integrating.
+        info: Integrator details (method, steps, function evaluations).
+    """
+
+    robot: object
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    qdot: np.ndarray
+    tau: np.ndarray
+    ee_position: np.ndarray
+    wall_time: float = 0.0
+    info: dict = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    def constraint_violation(self) -> np.ndarray:
+        """A(q_i) q'_i for every sample, shape (N, k) [m/s]."""
+        cons = self.robot.constraint
+        return np.array([cons.matrix(self.robot._to_pin(q)) @ qd for q, qd in zip(self.q, self.qdot, strict=True)])
+
+    def energy(self) -> np.ndarray:
+        """Kinetic plus potential energy at every sample, shape (N,) [J]."""
+        r = self.robot
+        return np.array(
+            [r.kinetic_energy(q, qd) + r.potential_energy(q) for q, qd in zip(self.q, self.qdot, strict=True)]
+        )
+
+    def dissipated_power(self) -> np.ndarray:
+        """Power lost to viscous friction q'ᵀ D q' at every sample, shape (N,) [W]."""
+        return np.einsum("ij,j,ij->i", self.qdot, self.robot.damping, self.qdot)
+
+    def input_power(self) -> np.ndarray:
+        """Power delivered by the inputs τᵀ q'[inputs] at every sample, shape (N,) [W]."""
+        return np.einsum("ij,ij->i", self.tau, self.qdot[:, self.robot.input_indices])
+
+
+def _zero_controller(nu: int) -> Controller:
+    z = np.zeros(nu)
+
+    def ctrl(t, q, v):
+        return z
+
+    return ctrl
+
+
+def simulate(
+    plant,
+    controller: Controller | None,
+    q0: np.ndarray,
+    v0: np.ndarray,
+    t_final: float,
+    dt: float = 1e-3,
+    *,
+    method: str = "rk4",
+    rtol: float = 1e-9,
+    atol: float = 1e-11,
+    progress: bool | None = None,
+) -> Trajectory:
+    """Integrate the plant's full reduced dynamics under a controller.
+
+    Args:
+        plant: The :class:`~mm_dyn.MobileManipulator` that is simulated (the truth).
+        controller: ``(t, q, v) -> tau`` with tau of shape (nu,) [N·m, N], or
+            ``None`` for zero input. It may hold a different robot than the plant
+            (estimated parameters); only its output is used.
+        q0: Initial minimal coordinates, shape (n,).
+        v0: Initial reduced velocity, shape (nv,).
+        t_final: End time [s].
+        dt: Step [s] for ``"rk4"``; sampling period of the output otherwise.
+        method: ``"rk4"`` (fixed step), ``"RK45"`` or ``"DOP853"`` (adaptive, SciPy).
+        rtol, atol: Tolerances of the adaptive methods.
+        progress: Show a progress bar (tqdm); ``None`` shows one for runs of more
+            than 20,000 steps on an interactive terminal.
+
+    Returns:
+        The :class:`Trajectory`, sampled every ``dt`` from 0 to ``t_final``.
+
+    Raises:
+        SimulationError: the state or the controller output became NaN/inf.
+        ShapeError: the controller returned the wrong shape.
+    """
+    q0 = plant._check_q(q0)
+    v0 = plant._check_v(v0, "v0")
+    t_final = as_positive("t_final", t_final)
+    dt = as_positive("dt", dt)
+    if method not in METHODS:
+        raise InvalidArgumentError("method", method, f"one of {METHODS}")
+    if controller is None:
+        controller = _zero_controller(plant.nu)
+    elif not callable(controller):
+        raise InvalidArgumentError("controller", controller, "a callable (t, q, v) -> tau")
+    steps = round(t_final / dt)
+    t = np.arange(steps + 1) * dt
+    n, nv, nu = plant.n, plant.nv, plant.nu
+    cons = plant.constraint
+
+    def control(ti, q, v):
+        tau = np.asarray(controller(ti, q, v), dtype=float)
+        if tau.shape != (nu,):
+            raise ShapeError("controller output tau", (nu,), tau.shape, "inputs: " + ", ".join(plant.input_names))
+        if not np.isfinite(tau).all():
+            raise SimulationError(ti, f"the controller returned a non-finite torque {tau}")
+        return tau
+
+    def rhs(ti, q, v):
+        tau = control(ti, q, v)
+        qd = cons.basis(q[2]) @ v
+        return qd, plant._fd_full(q, v, tau), tau
+
+    Q = np.empty((steps + 1, n))
+    V = np.empty((steps + 1, nv))
+    TAU = np.empty((steps + 1, nu))
+    bar = _progress_bar(steps, progress)
+    start = _time.perf_counter()
+    info: dict = {"method": method}
+    if method == "rk4":
+        q, v = q0.copy(), v0.copy()
+        h2 = dt / 2
+        for i in range(steps):
+            ti = t[i]
+            Q[i], V[i] = q, v
+            k1q, k1v, TAU[i] = rhs(ti, q, v)
+            k2q, k2v, _ = rhs(ti + h2, q + h2 * k1q, v + h2 * k1v)
+            k3q, k3v, _ = rhs(ti + h2, q + h2 * k2q, v + h2 * k2v)
+            k4q, k4v, _ = rhs(ti + dt, q + dt * k3q, v + dt * k3v)
+            q = q + (dt / 6) * (k1q + 2 * k2q + 2 * k3q + k4q)
+            v = v + (dt / 6) * (k1v + 2 * k2v + 2 * k3v + k4v)
+            if not (np.isfinite(q).all() and np.isfinite(v).all()):
+                raise SimulationError(t[i + 1], "the state diverged (NaN or inf)")
+            if bar is not None and i % 100 == 0:
+                bar.update(min(100, steps - i))
+        Q[steps], V[steps] = q, v
+        TAU[steps] = control(t[steps], q, v)
+        info["steps"] = steps
+        info["evaluations"] = 4 * steps + 1
+    else:
+        from scipy.integrate import solve_ivp
+
+        def f(ti, y):
+            qd, vd, _ = rhs(ti, y[:n], y[n:])
+            return np.concatenate([qd, vd])
+
+        sol = solve_ivp(f, (0.0, t[-1]), np.concatenate([q0, v0]), method=method, t_eval=t, rtol=rtol, atol=atol)
+        if not sol.success:
+            raise SimulationError(float(sol.t[-1]) if sol.t.size else 0.0, sol.message)
+        Q[:] = sol.y[:n].T
+        V[:] = sol.y[n:].T
+        for i in range(steps + 1):
+            TAU[i] = control(t[i], Q[i], V[i])
+        info["evaluations"] = int(sol.nfev)
+        info["steps"] = int(sol.nfev // (12 if method == "DOP853" else 6))
+    wall = _time.perf_counter() - start
+    if bar is not None:
+        bar.close()
+    QD = np.array([cons.basis(Q[i, 2]) @ V[i] for i in range(steps + 1)])
+    EE = np.array([plant._placement(Q[i], plant.ee_frame_id).translation.copy() for i in range(steps + 1)])
+    return Trajectory(plant, t, Q, V, QD, TAU, EE, wall, info)
+
+
+def _progress_bar(steps: int, progress: bool | None):
+    if progress is None:
+        progress = steps > 20000 and sys.stderr.isatty()
+    if not progress:
+        return None
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        return None
+    return tqdm(total=steps, unit="step", desc="simulate")
+
+
+__all__ = ["METHODS", "Controller", "Trajectory", "simulate"]
+_ = as_vector  # re-exported helper for controllers that validate their own references

@@ -1,0 +1,56 @@
+"""Shared fixtures: the bundled robots, TIAGo from example-robot-data and a composed robot."""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import pytest
+
+import mm_dyn
+
+ROBOT_NAMES = ("planar_2dof", "omni_3dof", "omni_3dof_real", "tiago", "omni_ur5")
+
+
+@functools.cache
+def make_robot(name: str, friction: bool = True) -> mm_dyn.MobileManipulator:
+    """Build one of the test robots (cached: loading TIAGo takes a while)."""
+    if name == "tiago":
+        path, dirs = mm_dyn.example_robot_data_urdf("tiago")
+        return mm_dyn.load(
+            path,
+            platform=mm_dyn.DifferentialDrive(left_wheel="wheel_left_joint", right_wheel="wheel_right_joint"),
+            end_effector="arm_tool_link",
+            package_dirs=dirs,
+            friction=friction,
+        )
+    if name == "omni_ur5":
+        path, dirs = mm_dyn.example_robot_data_urdf("ur5")
+        return mm_dyn.compose(
+            "omni_platform",
+            path,
+            mm_dyn.Omnidirectional(["wheel1_joint", "wheel2_joint", "wheel3_joint"]),
+            "tool0",
+            mount_frame="arm_mount",
+            package_dirs=dirs,
+            friction=friction,
+        )
+    return mm_dyn.load(name, friction=friction)
+
+
+@pytest.fixture(params=ROBOT_NAMES)
+def robot(request) -> mm_dyn.MobileManipulator:
+    return make_robot(request.param)
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    return np.random.default_rng(20261213)
+
+
+def random_state(robot, rng, speed: float = 1.0):
+    """A random (q, v, tau) for a robot."""
+    q = robot.random_configuration(rng)
+    v = speed * rng.normal(size=robot.nv)
+    tau = rng.normal(size=robot.nu)
+    return q, v, tau

@@ -1,0 +1,185 @@
+<?xml version="1.0"?>
+<robot name="omni_3dof">
+  <material name="platform_grey"><color rgba="0.55 0.57 0.6 1"/></material>
+  <material name="wheel_black"><color rgba="0.1 0.1 0.1 1"/></material>
+  <material name="arm_orange"><color rgba="0.95 0.5 0.1 1"/></material>
+  <material name="arm_blue"><color rgba="0.15 0.4 0.8 1"/></material>
+  <material name="tool_red"><color rgba="0.85 0.1 0.1 1"/></material>
+  <link name="base_link">
+    <inertial>
+      <origin xyz="0 0 0.1245" rpy="0 0 0"/>
+      <mass value="30"/>
+      <inertia ixx="0.725" ixy="0" ixz="0" iyy="0.725" iyz="0" izz="0.9375"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 0.1245" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.16799999999999998" length="0.2"/></geometry>
+      <material name="platform_grey"/>
+    </visual>
+    <collision>
+      <origin xyz="0 0 0.1245" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.16799999999999998" length="0.2"/></geometry>
+    </collision>
+  </link>
+  <link name="wheel1_link">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0.5"/>
+      <inertia ixx="0.00011253125" ixy="0" ixz="0" iyy="0.0001500625" iyz="0" izz="0.00011253125"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.0245" length="0.03"/></geometry>
+      <material name="wheel_black"/>
+    </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.0245" length="0.03"/></geometry>
+    </collision>
+  </link>
+  <joint name="wheel1_joint" type="continuous">
+    <parent link="base_link"/>
+    <child link="wheel1_link"/>
+    <origin xyz="1.089935651e-17 0.178 0.0245" rpy="0 0 0"/>
+    <axis xyz="0 1 0"/>
+    <dynamics damping="0.1" friction="0"/>
+    <limit effort="100" velocity="50"/>
+  </joint>
+  <link name="wheel2_link">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0.5"/>
+      <inertia ixx="0.00011253125" ixy="0" ixz="0" iyy="0.0001500625" iyz="0" izz="0.00011253125"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.0245" length="0.03"/></geometry>
+      <material name="wheel_black"/>
+    </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.0245" length="0.03"/></geometry>
+    </collision>
+  </link>
+  <joint name="wheel2_joint" type="continuous">
+    <parent link="base_link"/>
+    <child link="wheel2_link"/>
+    <origin xyz="-0.1541525219 -0.089 0.0245" rpy="0 0 2.094395102"/>
+    <axis xyz="0 1 0"/>
+    <dynamics damping="0.1" friction="0"/>
+    <limit effort="100" velocity="50"/>
+  </joint>
+  <link name="wheel3_link">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0.5"/>
+      <inertia ixx="0.00011253125" ixy="0" ixz="0" iyy="0.0001500625" iyz="0" izz="0.00011253125"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.0245" length="0.03"/></geometry>
+      <material name="wheel_black"/>
+    </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.0245" length="0.03"/></geometry>
+    </collision>
+  </link>
+  <joint name="wheel3_joint" type="continuous">
+    <parent link="base_link"/>
+    <child link="wheel3_link"/>
+    <origin xyz="0.1541525219 -0.089 0.0245" rpy="0 0 4.188790205"/>
+    <axis xyz="0 1 0"/>
+    <dynamics damping="0.1" friction="0"/>
+    <limit effort="100" velocity="50"/>
+  </joint>
+  <link name="link1">
+    <inertial>
+      <origin xyz="0 0 0.0775" rpy="0 0 0"/>
+      <mass value="1.25"/>
+      <inertia ixx="0.0025321875" ixy="0" ixz="0" iyy="0.0025321875" iyz="0" izz="0.0005625"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 0.0775" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.03" length="0.155"/></geometry>
+      <material name="arm_blue"/>
+    </visual>
+    <collision>
+      <origin xyz="0 0 0.0775" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.03" length="0.155"/></geometry>
+    </collision>
+  </link>
+  <joint name="joint1" type="revolute">
+    <parent link="base_link"/>
+    <child link="link1"/>
+    <origin xyz="0 0 0.2245" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <dynamics damping="0.1" friction="0"/>
+    <limit lower="-3.1416" upper="3.1416" effort="50" velocity="5"/>
+  </joint>
+  <link name="link2">
+    <inertial>
+      <origin xyz="0.25 0 0" rpy="0 0 0"/>
+      <mass value="4.17"/>
+      <inertia ixx="0.00445" ixy="0" ixz="0" iyy="0.089095" iyz="0" izz="0.089095"/>
+    </inertial>
+    <visual>
+      <origin xyz="0.25 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.02" length="0.5"/></geometry>
+      <material name="arm_orange"/>
+    </visual>
+    <collision>
+      <origin xyz="0.25 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.02" length="0.5"/></geometry>
+    </collision>
+  </link>
+  <joint name="joint2" type="revolute">
+    <parent link="link1"/>
+    <child link="link2"/>
+    <origin xyz="0 0 0.155" rpy="0 0 0"/>
+    <axis xyz="0 -1 0"/>
+    <dynamics damping="0.1" friction="0"/>
+    <limit lower="-3.1416" upper="3.1416" effort="50" velocity="5"/>
+  </joint>
+  <link name="link3">
+    <inertial>
+      <origin xyz="0.05 0 0" rpy="0 0 0"/>
+      <mass value="0.83"/>
+      <inertia ixx="0.00089" ixy="0" ixz="0" iyy="0.001135" iyz="0" izz="0.001135"/>
+    </inertial>
+    <visual>
+      <origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.02" length="0.1"/></geometry>
+      <material name="arm_blue"/>
+    </visual>
+    <collision>
+      <origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.02" length="0.1"/></geometry>
+    </collision>
+  </link>
+  <joint name="joint3" type="revolute">
+    <parent link="link2"/>
+    <child link="link3"/>
+    <origin xyz="0.5 0 0" rpy="0 0 0"/>
+    <axis xyz="0 -1 0"/>
+    <dynamics damping="0.1" friction="0"/>
+    <limit lower="-3.1416" upper="3.1416" effort="50" velocity="5"/>
+  </joint>
+  <link name="tool">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.02"/></geometry>
+      <material name="tool_red"/>
+    </visual>
+  </link>
+  <joint name="end_effector_joint" type="fixed">
+    <parent link="link3"/>
+    <child link="tool"/>
+    <origin xyz="0.1 0 0" rpy="0 0 0"/>
+  </joint>
+</robot>
