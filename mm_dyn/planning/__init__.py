@@ -1,0 +1,1 @@
+"""Null-space multi-task motion planning (Section 3)."""
