@@ -84,7 +84,7 @@ def model_checks(robot, samples: int = 10, t_final: float = 2.0, seed: int = 0) 
     traj = simulate(frictionless, None, q0, v0, t_final, 1e-3)
     energy = traj.energy()
     drift = float(np.abs(energy - energy[0]).max() / robot.kinetic_energy(q0, traj.qdot[0]))
-    return ModelChecks(robot.name, worst["AF"], worst["Fdot_v"], worst["K_min_eig"], worst["skew"], worst["kkt"], drift, t_final)
+    return ModelChecks(robot.name, **worst, energy_drift=drift, t_final=t_final)
 
 
 def format_checks(rows: list[ModelChecks]) -> str:

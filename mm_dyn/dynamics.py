@@ -34,6 +34,7 @@ Model variants (``model=`` everywhere):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -154,6 +155,34 @@ def _solve_inputs(S: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     return tau
 
 
+def _body_frame_model(model: pin.Model) -> pin.Model:
+    """The same tree with a ``JointModelPlanar`` base and continuous joints as 1-DOF revolute joints.
+
+    Its velocity is nu = (platform-frame x', y', phi', the other joint speeds): with
+    q' = T(phi) nu, its CRBA gives M_b = Tᵀ M T and its RNEA at zero acceleration
+    gives h_b = Tᵀ (M T' nu + C q' + g). Its configuration is (x, y, cos phi, sin phi,
+    joint angles) with no (cos, sin) pair for the other joints. Used by the fast path
+    of the full model, where F = T(phi) F(0) up to the rotation of v's base part.
+    """
+    out = pin.Model()
+    out.name = model.name + "_body"
+    out.gravity = model.gravity
+    base = out.addJoint(0, pin.JointModelPlanar(), pin.SE3.Identity(), "platform_planar")
+    out.appendBodyToJoint(base, model.inertias[1] + model.inertias[2] + model.inertias[3], pin.SE3.Identity())
+    for jid in range(4, model.njoints):
+        jm = model.joints[jid]
+        if jm.nq == 2:
+            jd = jm.createData()
+            jm.calc(jd, np.array([1.0, 0.0]))
+            axis = np.asarray(jd.S).reshape(6, -1)[3:, 0]
+            jm = pin.JointModelRevoluteUnaligned(axis / np.linalg.norm(axis))
+        parent = model.parents[jid]
+        new_parent = base if parent <= 3 else parent - 2
+        nid = out.addJoint(new_parent, jm, model.jointPlacements[jid], model.names[jid])
+        out.appendBodyToJoint(nid, model.inertias[jid], pin.SE3.Identity())
+    return out
+
+
 class DynamicsMixin:
     """Dynamics methods of :class:`~mm_dyn.MobileManipulator`."""
 
@@ -173,6 +202,31 @@ class DynamicsMixin:
         self.platform_only_model = model0
         self._data0 = model0.createData()
         self._E_rows = self.input_indices
+        # Fast path of the full model (see _body_frame_model): nu = Ñ mu, with Ñ = F(phi = 0)
+        # constant and mu = v with its base part (if any) rotated into the platform frame.
+        self._body_model = _body_frame_model(m)
+        self._body_data = self._body_model.createData()
+        self._N = np.ascontiguousarray(self.constraint.basis(0.0))
+        self._NT = np.ascontiguousarray(self._N.T)
+        self._base_in_v = self.platform.independent == "base"
+        self._zeros_body = np.zeros(self._body_model.nv)
+        self._qb = np.empty(self._body_model.nq)  # work buffer of the fast path
+        self._S_body = np.ascontiguousarray(self._NT[:, self._E_rows])  # Ñᵀ E, constant
+        # K = Ñᵀ M Ñ: one matmul with kron(Ñᵀ, Ñᵀ) for small trees; for large ones with wheel
+        # speeds in v (Ñ is the identity but for its three base rows) the block structure.
+        self._kron = None
+        if self.n <= 16:
+            # [vec K; b] = W_all @ [vec M; h; tau] in one matmul, b = Ñᵀ E tau - Ñᵀ h
+            n2, nv2 = self.n * self.n, self.nv * self.nv
+            W = np.zeros((nv2 + self.nv, n2 + self.n + self.nu))
+            W[:nv2, :n2] = np.kron(self._NT, self._NT)
+            W[nv2:, n2 : n2 + self.n] = -self._NT
+            W[nv2:, n2 + self.n :] = self._S_body
+            self._kron = W
+            self._nv2 = nv2
+        self._block = self._kron is None and not self._base_in_v
+        self._N_base = np.ascontiguousarray(self._N[:3])
+        self._N_base_T = np.ascontiguousarray(self._N_base.T)
 
     # -- unreduced terms ---------------------------------------------------------------------
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
@@ -314,29 +368,78 @@ class DynamicsMixin:
             out = self._fd_full(q, v, tau)
         else:
             out = self._reduced(q, v, self._check_variant(model)).forward(tau)
-        if not np.isfinite(out).all():
-            # NaN/inf propagate: name the argument that carried them.
+        if not math.isfinite(out @ out):
+            # NaN/inf propagate to the result: name the argument that carried them.
             self._check_q(q)
             self._check_v(v)
             self._check_tau(tau)
         return out
 
     def _fd_full(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """Fast path of the full model: one CRBA, one RNEA (with q'' = F'v), one Cholesky solve."""
-        cons = self.constraint
+        """Fast path of the full model: v' of K v' = S tau + C in the platform frame.
+
+        With mu = P(phi)ᵀ v (v's base part rotated into the platform frame; P = I when v
+        holds wheel speeds) and nu = Ñ mu: K_mu mu' = Ñᵀ (E tau - h_b - D nu), K_mu = Ñᵀ M_b Ñ,
+        then v' = P mu' + P' mu. One CRBA, one RNEA, one Cholesky solve.
+        """
         phi = q[2]
-        F = cons.basis(phi)
-        qdot = F @ v
-        Fdv = cons.basis_derivative(phi, qdot[2]) @ v
-        qp = self._to_pin(q)
-        b = pin.rnea(self.model, self.data, qp, qdot, Fdv)
-        M = pin.crba(self.model, self.data, qp)
+        c, s = math.cos(phi), math.sin(phi)
+        mu, _, mudot = self._mudot(q, v, tau, c, s)
+        return self._vdot_from_mudot(mu, mudot, c, s)
+
+    def _mudot(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, c: float, s: float):
+        """(mu, nu, mu') of the body-frame fast path; see :meth:`_fd_full`."""
+        if self._base_in_v:
+            mu = v.copy()
+            mu[0] = c * v[0] + s * v[1]
+            mu[1] = -s * v[0] + c * v[1]
+        else:
+            mu = v
+        nu = self._N @ mu
+        qb = self._qb
+        qb[0] = q[0]
+        qb[1] = q[1]
+        qb[2] = c
+        qb[3] = s
+        qb[4:] = q[3:]
+        model, data = self._body_model, self._body_data
+        h = pin.rnea(model, data, qb, nu, self._zeros_body)
+        M = pin.crba(model, data, qb)
         if self._has_friction:
-            b = b + self.damping * qdot
-        rhs = F[self._E_rows].T @ tau - F.T @ b
-        _, vdot, info = dposv(F.T @ (M @ F), rhs)
+            h = h + self._damping * nu
+        if self._kron is not None:
+            kb = self._kron @ np.concatenate((M.ravel(), h, tau))
+            K = kb[: self._nv2].reshape(self.nv, self.nv)
+            b = kb[self._nv2 :]
+        elif self._block:
+            A = M[:, 3:] + M[:, :3] @ self._N_base
+            K = A[3:] + self._N_base_T @ A[:3]
+            b = self._S_body @ tau - (h[3:] + self._N_base_T @ h[:3])
+        else:
+            K = self._NT @ M @ self._N
+            b = self._S_body @ tau - self._NT @ h
+        _, mudot, info = dposv(K, b)
         if info != 0:
             raise SingularConfigurationError("the reduced inertia K = Fᵀ M F", np.inf)
+        return mu, nu, mudot
+
+    def _qdot_vdot(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q', v') of the full model at (q, v, tau): the right-hand side of the simulation."""
+        phi = q[2]
+        c, s = math.cos(phi), math.sin(phi)
+        mu, nu, mudot = self._mudot(q, v, tau, c, s)
+        qdot = nu.copy()
+        qdot[0] = c * nu[0] - s * nu[1]
+        qdot[1] = s * nu[0] + c * nu[1]
+        return qdot, self._vdot_from_mudot(mu, mudot, c, s)
+
+    def _vdot_from_mudot(self, mu, mudot, c, s):
+        if not self._base_in_v:
+            return mudot
+        w = mu[2]  # phi' = v[2]
+        vdot = mudot.copy()
+        vdot[0] = c * mudot[0] - s * mudot[1] + w * (-s * mu[0] - c * mu[1])
+        vdot[1] = s * mudot[0] + c * mudot[1] + w * (c * mu[0] - s * mu[1])
         return vdot
 
     def inverse_dynamics(self, q: np.ndarray, v: np.ndarray, vdot: np.ndarray, model: str = "full") -> np.ndarray:

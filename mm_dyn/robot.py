@@ -240,6 +240,10 @@ class MobileManipulator(KinematicsMixin, DynamicsMixin):
         value = as_vector("damping", value, self.n, self.coordinate_names)
         if np.any(value < 0):
             raise InvalidArgumentError("damping", value, "non-negative viscous coefficients")
+        if np.any(value[:3] != 0):
+            raise InvalidArgumentError(
+                "damping", value, "zero on the planar base coordinates (platform_x, platform_y, platform_yaw)"
+            )
         self._damping = value.copy()
         self._has_friction = bool(np.any(value != 0.0))
 

@@ -146,8 +146,8 @@ def simulate(
 
     def rhs(ti, q, v):
         tau = control(ti, q, v)
-        qd = cons.basis(q[2]) @ v
-        return qd, plant._fd_full(q, v, tau), tau
+        qd, vd = plant._qdot_vdot(q, v, tau)
+        return qd, vd, tau
 
     Q = np.empty((steps + 1, n))
     V = np.empty((steps + 1, nv))

@@ -1,0 +1,83 @@
+"""Cost of mm-dyn's dynamics calls beside raw Pinocchio on the same model, in one run.
+
+Prints µs per call of ``forward_dynamics``, ``reduced_dynamics`` (all reduced
+terms K, S, C, F, F'v), ``mass_matrix``, next to ``pin.aba`` and ``pin.crba`` on
+the same Pinocchio model, and plant-only RK4 steps per second.
+
+Run: ``python benchmarks/bench_dynamics.py [--repeat N]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import timeit
+
+import numpy as np
+import pinocchio as pin
+
+import mm_dyn
+
+
+def robots():
+    for name in ("planar_2dof", "omni_3dof", "omni_3dof_real"):
+        yield name, mm_dyn.load(name)
+    path, dirs = mm_dyn.example_robot_data_urdf("tiago")
+    yield (
+        "tiago",
+        mm_dyn.load(
+            path,
+            platform=mm_dyn.DifferentialDrive("wheel_left_joint", "wheel_right_joint"),
+            end_effector="arm_tool_link",
+            package_dirs=dirs,
+        ),
+    )
+
+
+def per_call_us(fn, number: int, repeat: int = 5) -> float:
+    """Best of ``repeat`` timings, in µs per call."""
+    return min(timeit.repeat(fn, number=number, repeat=repeat)) / number * 1e6
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--number", type=int, default=5000, help="calls per timing")
+    args = parser.parse_args()
+    rng = np.random.default_rng(0)
+    header = (
+        f"{'robot':<16}{'n':>4}{'nv':>4}{'pin.aba':>10}{'fwd_dyn':>10}{'ratio':>7}{'pin.crba':>10}"
+        f"{'mass_M':>9}{'reduced':>10}{'RK4 steps/s':>13}"
+    )
+    print("µs per call (best of 5), same Pinocchio model and state in each row")
+    print(header)
+    print("-" * len(header))
+    for name, robot in robots():
+        model, data = robot.model, robot.model.createData()
+        q = robot.random_configuration(rng)
+        v = rng.normal(size=robot.nv)
+        tau = rng.normal(size=robot.nu)
+        qp = robot.to_pinocchio(q)
+        qdot = robot.qdot(q, v)
+        tau_full = np.zeros(robot.n)
+        tau_full[robot.input_indices] = tau
+        num = args.number
+        calls = {
+            "aba": lambda m=model, d=data, a=qp, b=qdot, t=tau_full: pin.aba(m, d, a, b, t),
+            "fd": lambda r=robot, a=q, b=v, t=tau: r.forward_dynamics(a, b, t),
+            "crba": lambda m=model, d=data, a=qp: pin.crba(m, d, a),
+            "M": lambda r=robot, a=q: r.mass_matrix(a),
+        }
+        t_aba, t_fd, t_crba, t_M = (per_call_us(calls[k], num) for k in ("aba", "fd", "crba", "M"))
+        t_red = per_call_us(lambda r=robot, a=q, b=v: r.reduced_dynamics(a, b), max(num // 5, 100))
+        steps = 2000 if robot.n < 20 else 500
+        traj = mm_dyn.simulate(robot.without_friction(), None, q, v, t_final=steps * 1e-4, dt=1e-4)
+        rk4 = steps / traj.wall_time
+        print(
+            f"{name:<16}{robot.n:>4}{robot.nv:>4}{t_aba:>10.2f}{t_fd:>10.2f}{t_fd / t_aba:>7.2f}{t_crba:>10.2f}"
+            f"{t_M:>9.2f}{t_red:>10.2f}{rk4:>13.0f}"
+        )
+    print("\nratio = forward_dynamics / pin.aba on the unconstrained model (targets: planar_2dof <= 4, tiago <= 3)")
+    print("RK4 steps/s: plant only, zero input, 4 forward-dynamics calls per step")
+
+
+if __name__ == "__main__":
+    main()
