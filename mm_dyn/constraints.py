@@ -13,6 +13,7 @@ specification and a Pinocchio model into:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -140,6 +141,11 @@ class PlatformConstraint:
             self._G_body = a_b.copy() if self.k else np.zeros((0, 3))
             self._W = np.zeros((n_w, 3))
         self.k_kinematic = self._G_body.shape[0]
+        # F(phi) is linear in (cos phi, sin phi): F = F_k + c F_c + s F_s
+        f0, f90, f180 = (self._basis_explicit(a) for a in (0.0, math.pi / 2, math.pi))
+        self._Fk = 0.5 * (f0 + f180)
+        self._Fc = 0.5 * (f0 - f180)
+        self._Fs = f90 - self._Fk
 
     # -- the general, geometric constraint ---------------------------------------------------
     def _all_rows(self, q_pin: np.ndarray) -> np.ndarray:
@@ -175,26 +181,35 @@ class PlatformConstraint:
         return self._all_rows(q_pin)[self.row_indices]
 
     # -- the coordinate-partitioning basis ----------------------------------------------------
-    def basis(self, phi: float) -> np.ndarray:
-        """F(q) ∈ R^{n×nv}, a basis of the null space of A(q); depends on phi [rad] alone."""
+    def _basis_explicit(self, phi: float) -> np.ndarray:
         F = self._F0.copy()
         if self.k:
             c, s = np.cos(phi), np.sin(phi)
             N = self._N
+            blk = np.empty_like(N)
             if self.platform.independent == "wheels":
                 # q'_base = R~(phi) N q'_wheels
-                blk = np.empty_like(N)
                 blk[0] = c * N[0] - s * N[1]
                 blk[1] = s * N[0] + c * N[1]
                 blk[2] = N[2]
             else:
                 # q'_wheels = N R~(phi)^T q'_base
-                blk = np.empty_like(N)
                 blk[:, 0] = c * N[:, 0] - s * N[:, 1]
                 blk[:, 1] = s * N[:, 0] + c * N[:, 1]
                 blk[:, 2] = N[:, 2]
             F[np.ix_(self._dep, self._indep_cols)] = blk
         return F
+
+    def basis(self, phi: float) -> np.ndarray:
+        """F(q) ∈ R^{n×nv}, a basis of the null space of A(q); depends on phi [rad] alone.
+
+        F(phi) = F_k + cos(phi) F_c + sin(phi) F_s with constant F_k, F_c, F_s.
+        """
+        return self._Fk + math.cos(phi) * self._Fc + math.sin(phi) * self._Fs
+
+    def basis_derivative(self, phi: float, phi_dot: float) -> np.ndarray:
+        """F'(q, q') = phi' dF/dphi ∈ R^{n×nv} [1/s]."""
+        return (phi_dot * math.cos(phi)) * self._Fs - (phi_dot * math.sin(phi)) * self._Fc
 
     def no_slip_base_rows(self, phi: float) -> np.ndarray:
         """G_b(phi) ∈ R^{k_g×3}: constraints on (x', y', phi') alone, wheels eliminated.
@@ -216,22 +231,6 @@ class PlatformConstraint:
         x, y, w = base_rates
         nu = np.array([c * x + s * y, -s * x + c * y, w])
         return self._W @ nu
-
-    def basis_derivative(self, phi: float, phi_dot: float) -> np.ndarray:
-        """F'(q, q') = phi' dF/dphi ∈ R^{n×nv} [1/s]."""
-        Fd = np.zeros_like(self._F0)
-        if self.k:
-            c, s = np.cos(phi), np.sin(phi)
-            N = self._N
-            blk = np.zeros_like(N)
-            if self.platform.independent == "wheels":
-                blk[0] = phi_dot * (-s * N[0] - c * N[1])
-                blk[1] = phi_dot * (c * N[0] - s * N[1])
-            else:
-                blk[:, 0] = phi_dot * (-s * N[:, 0] - c * N[:, 1])
-                blk[:, 1] = phi_dot * (c * N[:, 0] - s * N[:, 1])
-            Fd[np.ix_(self._dep, self._indep_cols)] = blk
-        return Fd
 
 
 def _independent_rows(rows: np.ndarray, tol: float = 1e-9) -> np.ndarray:
