@@ -9,7 +9,7 @@ import pytest
 
 import mm_dyn
 
-ROBOT_NAMES = ("planar_2dof", "omni_3dof", "omni_3dof_real", "tiago", "omni_ur5")
+ROBOT_NAMES = ("planar_2dof", "omni_3dof", "omni_3dof_real", "omni_platform", "tiago", "omni_ur5")
 
 
 @functools.cache
