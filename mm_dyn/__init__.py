@@ -6,7 +6,7 @@ controller::
 
     import mm_dyn
     robot = mm_dyn.load("planar_2dof")
-    q, v = robot.neutral(), [1.0, 2.0, 0.0, 0.0]   # wheel speeds, arm joint speeds
+    q, v = robot.neutral(), [0.0, 0.0, 1.0, 2.0]   # v = (joint1', joint2', left', right') [rad/s]
     vdot = robot.forward_dynamics(q, v, tau=[0.0, 0.0, 0.0, 0.0])
 """
 

@@ -16,6 +16,8 @@ def as_vector(name: str, value: object, size: int, labels: Sequence[str] = (), h
         ShapeError: if ``value`` is not one-dimensional of length ``size``.
         NonFiniteError: if it holds NaN or inf.
     """
+    if np.iscomplexobj(value):
+        raise InvalidArgumentError(name, value, "real numbers (got a complex array)")
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:

@@ -15,7 +15,7 @@ def _robot_from_args(args):
     from .robot import BUNDLED, load  # noqa: PLC0415
 
     if args.robot in BUNDLED and not (args.left_wheel or args.omni_wheels):
-        return load(args.robot)
+        return load(args.robot, end_effector=args.end_effector)
     if args.left_wheel or args.right_wheel:
         platform = DifferentialDrive(args.left_wheel, args.right_wheel, radius=args.wheel_radius)
     elif args.omni_wheels:

@@ -73,7 +73,7 @@ class PlatformConstraint:
         self.platform = platform
         self.wheels = tuple(wheels)
         self._model = model
-        self._data = model.createData()
+        self._data = model.createData()  # joint quantities only: frames added later do not matter
         n = model.nv
         self.n = n
         platform_idx = list(BASE) + [w.index for w in wheels]
@@ -151,7 +151,6 @@ class PlatformConstraint:
     def _all_rows(self, q_pin: np.ndarray) -> np.ndarray:
         model, data = self._model, self._data
         pin.computeJointJacobians(model, data, q_pin)
-        pin.updateFramePlacements(model, data)
         rows = []
         for w in self.wheels:
             J = pin.getJointJacobian(model, data, w.joint_id, pin.LOCAL_WORLD_ALIGNED)

@@ -41,6 +41,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg.lapack import dposv
 
+from ._validation import as_vector
 from .exceptions import InvalidArgumentError, SingularConfigurationError
 
 MODEL_VARIANTS: tuple[str, ...] = ("decoupled", "full", "no_coupling")
@@ -118,11 +119,13 @@ class ReducedDynamics:
 
     def forward(self, tau: np.ndarray) -> np.ndarray:
         """v' = K⁻¹ (S τ + C) ∈ R^{nv}."""
-        return _spd_solve(self.K, self.S @ np.asarray(tau, dtype=float) + self.C)
+        tau = as_vector("tau", tau, self.S.shape[1])
+        return _spd_solve(self.K, self.S @ tau + self.C)
 
     def inverse(self, vdot: np.ndarray) -> np.ndarray:
         """τ with S τ = K v' - C (least-norm where S has more columns than rows) ∈ R^{nu}."""
-        return _solve_inputs(self.S, self.K @ np.asarray(vdot, dtype=float) - self.C)
+        vdot = as_vector("vdot", vdot, self.K.shape[0])
+        return _solve_inputs(self.S, self.K @ vdot - self.C)
 
     def qddot(self, vdot: np.ndarray) -> np.ndarray:
         """q'' = F v' + F'v ∈ R^n."""
@@ -180,6 +183,7 @@ def _body_frame_model(model: pin.Model) -> pin.Model:
         new_parent = base if parent <= 3 else parent - 2
         nid = out.addJoint(new_parent, jm, model.jointPlacements[jid], model.names[jid])
         out.appendBodyToJoint(nid, model.inertias[jid], pin.SE3.Identity())
+    out.armature = np.array(model.armature, dtype=float)  # same velocity layout (nv = n)
     return out
 
 
@@ -209,6 +213,7 @@ class DynamicsMixin:
         self._N = np.ascontiguousarray(self.constraint.basis(0.0))
         self._NT = np.ascontiguousarray(self._N.T)
         self._base_in_v = self.platform.independent == "base"
+        self._base_inputs = bool(len(self._E_rows)) and self._E_rows[0] == 0
         self._zeros_body = np.zeros(self._body_model.nv)
         self._qb = np.empty(self._body_model.nq)  # work buffer of the fast path
         self._S_body = np.ascontiguousarray(self._NT[:, self._E_rows])  # Ñᵀ E, constant
@@ -357,13 +362,21 @@ class DynamicsMixin:
             tau: Inputs in the order of :attr:`input_names`, shape (nu,) [N·m, N].
             model: ``"full"``, ``"no_coupling"`` or ``"decoupled"``.
         """
-        q = np.asarray(q, dtype=float)
-        v = np.asarray(v, dtype=float)
-        tau = np.asarray(tau, dtype=float)
-        if q.shape != (self.n,) or v.shape != (self.nv,) or tau.shape != (self.nu,):
-            self._check_q(q)
-            self._check_v(v)
-            self._check_tau(tau)
+        nd = np.ndarray
+        if (
+            q.__class__ is not nd
+            or v.__class__ is not nd
+            or tau.__class__ is not nd
+            or q.shape != (self.n,)
+            or v.shape != (self.nv,)
+            or tau.shape != (self.nu,)
+            or q.dtype.kind != "f"
+            or v.dtype.kind != "f"
+            or tau.dtype.kind != "f"
+        ):
+            q = self._check_q(q)
+            v = self._check_v(v)
+            tau = self._check_tau(tau)
         if model == "full":
             out = self._fd_full(q, v, tau)
         else:
@@ -395,6 +408,10 @@ class DynamicsMixin:
             mu[1] = -s * v[0] + c * v[1]
         else:
             mu = v
+        if self._base_inputs:
+            # free planar base: (F_x, F_y) are world-frame forces; the fast path works in the platform frame
+            tau = tau.copy()
+            tau[0], tau[1] = c * tau[0] + s * tau[1], -s * tau[0] + c * tau[1]
         nu = self._N @ mu
         qb = self._qb
         qb[0] = q[0]
@@ -449,8 +466,6 @@ class DynamicsMixin:
 
     def state_space(self, x: np.ndarray, model: str = "full") -> tuple[np.ndarray, np.ndarray]:
         """a(x) ∈ R^{n+nv} and B(x) ∈ R^{(n+nv)×nu} of x' = a(x) + B(x) τ, x = [q; v] (Eq. 12-13)."""
-        from ._validation import as_vector
-
         x = as_vector("x", x, self.n + self.nv, hint="x = [q; v]")
         r = self.reduced_dynamics(x[: self.n], x[self.n :], model)
         a = np.concatenate([r.qdot, _spd_solve(r.K, r.C)])
@@ -475,4 +490,4 @@ class DynamicsMixin:
     ) -> np.ndarray:
         """q'' = F v' + F'v ∈ R^n under the wheel constraints."""
         r = self.reduced_dynamics(q, v, model)
-        return r.qddot(r.forward(self._check_tau(tau)))
+        return r.qddot(r.forward(tau))

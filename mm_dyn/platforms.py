@@ -60,7 +60,9 @@ class Wheel:
             raise InvalidArgumentError("joint", self.joint, "a joint name (non-empty string)")
         if self.kind not in WHEEL_KINDS:
             raise InvalidArgumentError("kind", self.kind, f"one of {WHEEL_KINDS}")
-        if self.radius is not None and not (np.isfinite(self.radius) and self.radius > 0):
+        if self.radius is not None and not (
+            isinstance(self.radius, int | float) and np.isfinite(self.radius) and self.radius > 0
+        ):
             raise InvalidArgumentError("radius", self.radius, "a positive radius [m] or None")
 
 
@@ -94,8 +96,9 @@ class Platform:
 class DifferentialDrive(Platform):
     """A nonholonomic differential-drive platform (two conventional wheels).
 
-    The reduced velocity is the two wheel speeds (then the arm joint speeds);
-    the platform cannot slip sideways (the paper's Eq. 5) and each wheel rolls.
+    The reduced velocity v holds the two wheel speeds and the arm joint speeds,
+    in the order these coordinates have in q (Pinocchio's order); the platform
+    cannot slip sideways (the paper's Eq. 5) and each wheel rolls.
 
     Args:
         left_wheel: Name of the left wheel joint.
@@ -120,8 +123,8 @@ class Omnidirectional(Platform):
     Args:
         wheels: Wheel joint names (omni/orthogonal wheels) or :class:`Wheel`
             objects. An empty list gives a free planar base whose three
-            coordinates are then actuated directly (forces [N] and a torque
-            [N·m]).
+            coordinates are then actuated directly: forces along the world x
+            and y axes [N] and a torque about the vertical [N·m].
         radius: Radius [m] for the wheels given by name; ``None`` reads it from
             the URDF.
     """
@@ -130,8 +133,8 @@ class Omnidirectional(Platform):
     independent = "base"
 
     def __init__(self, wheels: Sequence[str | Wheel] = (), radius: float | None = None) -> None:
-        if isinstance(wheels, str):
-            raise InvalidArgumentError("wheels", wheels, "a list of wheel joint names, not one string")
+        if isinstance(wheels, str) or not isinstance(wheels, Sequence):
+            raise InvalidArgumentError("wheels", wheels, "a list of wheel joint names (or Wheel objects)")
         specs = [w if isinstance(w, Wheel) else Wheel(w, "omni", radius) for w in wheels]
         super().__init__(specs)
 

@@ -14,7 +14,6 @@ configuration differs only for continuous joints, stored there as (cos, sin):
 
 from __future__ import annotations
 
-import copy
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -23,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from ._validation import as_vector
+from ._validation import as_positive, as_vector
 from .constraints import BASE, PlatformConstraint, ResolvedWheel
 from .dynamics import MODEL_VARIANTS, DynamicsMixin
 from .exceptions import (
@@ -118,6 +117,8 @@ def example_robot_data_urdf(name: str) -> tuple[Path, list[str]]:
 
 
 def _build_urdf_model(path: Path) -> pin.Model:
+    if path.is_dir():
+        raise URDFError(str(path), "it is a directory, not a URDF file")
     if not path.is_file():
         raise URDFError(str(path), "no such file")
     text = path.read_text(errors="replace")
@@ -229,11 +230,31 @@ class MobileManipulator(KinematicsMixin, DynamicsMixin):
         return self._damping
 
     def without_friction(self) -> MobileManipulator:
-        """A copy of this robot with zero joint damping (shares the Pinocchio model)."""
-        other = copy.copy(self)
-        other.damping = np.zeros(self.n)
-        other.data = self.model.createData()
-        return other
+        """An independent copy of this robot (its own Pinocchio model) with zero joint damping."""
+        return MobileManipulator(
+            self.name,
+            self.model.copy(),
+            self.platform,
+            {w.joint: w.radius for w in self.wheels},
+            self.end_effector,
+            visual_builder=self._visual_builder,
+            friction=False,
+            source=self.source,
+        )
+
+    def refresh(self) -> None:
+        """Rebuild what is derived from :attr:`model` after editing it in place.
+
+        The fast path of the full dynamics and the ``"decoupled"`` variant use
+        copies of the model built at load time (a platform-frame base, a platform
+        without its arm). After changing ``robot.model`` (inertias, gravity,
+        armature, damping), call ``robot.refresh()`` so that every call sees the change.
+        """
+        damping = self._damping.copy()
+        self.data = self.model.createData()
+        self._setup_wheels({w.joint: w.radius for w in self.wheels})
+        self._setup_dynamics()
+        self.damping = damping
 
     @damping.setter
     def damping(self, value) -> None:
@@ -288,8 +309,12 @@ class MobileManipulator(KinematicsMixin, DynamicsMixin):
         self.upper_limits = hi
 
     def _index_of_joint(self, name: str, role: str = "joint") -> int:
-        if name not in self.coordinate_names:
-            raise JointNotFoundError(name, self.coordinate_names, role)
+        if not isinstance(name, str) or name not in self.coordinate_names:
+            if role == "wheel joint" and isinstance(name, str) and self.model.existFrame(name):
+                frame = self.model.frames[self.model.getFrameId(name)]
+                if frame.type == pin.FrameType.FIXED_JOINT:
+                    raise WheelError(name, "it is a fixed joint; a wheel must be a revolute or continuous joint")
+            raise JointNotFoundError(str(name), self.coordinate_names, role)
         return self.coordinate_names.index(name)
 
     def _setup_wheels(self, wheel_radii: dict[str, float | None]) -> None:
@@ -305,8 +330,6 @@ class MobileManipulator(KinematicsMixin, DynamicsMixin):
             short = m.joints[jid].shortname()
             if "Revolute" not in short and not short.startswith("JointModelR"):
                 raise WheelError(spec.joint, f"it is a {short} joint; a wheel must be a revolute or continuous joint")
-            if "Prismatic" in short or short.startswith("JointModelP"):
-                raise WheelError(spec.joint, "it is a prismatic joint; a wheel must be a revolute or continuous joint")
             support = [s for s in m.supports[jid] if s not in (0, 1, 2, 3, jid)]
             if support:
                 raise WheelError(
@@ -391,6 +414,7 @@ class MobileManipulator(KinematicsMixin, DynamicsMixin):
     def random_configuration(self, rng: np.random.Generator | int | None = None, base_range: float = 1.0) -> np.ndarray:
         """A random q ∈ R^n: base x, y uniform in ±``base_range`` [m], angles in their limits or ±pi."""
         rng = np.random.default_rng(rng)
+        base_range = as_positive("base_range", base_range)
         lo = np.where(np.isfinite(self.lower_limits), self.lower_limits, -np.pi)
         hi = np.where(np.isfinite(self.upper_limits), self.upper_limits, np.pi)
         lo[:2], hi[:2] = -base_range, base_range
@@ -457,6 +481,7 @@ class MobileManipulator(KinematicsMixin, DynamicsMixin):
         """
         q = self._check_q(q)
         qdot = self._check_qdot(qdot)
+        tol = as_positive("tol", tol)
         res = self.constraint.matrix(self._to_pin(q)) @ qdot
         if res.size and np.abs(res).max() > tol:
             raise InvalidArgumentError(
@@ -476,8 +501,9 @@ class MobileManipulator(KinematicsMixin, DynamicsMixin):
         """G(q) ∈ R^{k_g×n_k}: no-slip constraints G(q) q'_k = 0 on the kinematic coordinates (Eq. 5).
 
         The wheel speeds are eliminated; q'_k = q'[kinematic_indices]. A differential
-        drive gives one row proportional to [sin phi, -cos phi, 0, ..., 0], an
-        omnidirectional platform none.
+        drive gives one row (the lateral no-slip of its axle; proportional to
+        [sin phi, -cos phi, 0, ..., 0] when the root link's origin is on the axle, Eq. 5),
+        an omnidirectional platform none.
         """
         q = self._check_q(q)
         Gb = self.constraint.no_slip_base_rows(q[2])
@@ -519,6 +545,7 @@ class MobileManipulator(KinematicsMixin, DynamicsMixin):
         placement = pf.placement * pin.SE3(np.eye(3), t)
         fid = self.model.addFrame(pin.Frame(name, pf.parentJoint, pid, placement, pin.FrameType.OP_FRAME))
         self.data = self.model.createData()
+        self.constraint._data = self.model.createData()
         return fid
 
     def summary(self) -> str:
@@ -562,6 +589,8 @@ class MobileManipulator(KinematicsMixin, DynamicsMixin):
 
 
 def _resolve_source(source: str | os.PathLike) -> tuple[Path, _Bundled | None]:
+    if not isinstance(source, str | os.PathLike):
+        raise InvalidArgumentError("source", source, f"a bundled robot name {list(bundled_robots())} or a URDF path")
     if isinstance(source, str) and source in BUNDLED:
         return urdf_directory() / BUNDLED[source].file, BUNDLED[source]
     path = Path(source)
@@ -600,13 +629,16 @@ def load(
 
     Raises:
         UnknownRobotError: ``source`` is neither a bundled name nor a file.
-        URDFError: the file is missing or malformed.
-        JointNotFoundError, FrameNotFoundError, WheelError: bad wheel or frame names.
+        URDFError: the file is missing or malformed, or has joints with more than one DOF.
+        JointNotFoundError, FrameNotFoundError, WheelError: bad wheel or frame names, or a wheel
+            that is not a revolute/continuous joint on the platform body with a horizontal axle.
+        PlatformError: the wheels do not give the platform's expected degrees of freedom.
+        InvalidArgumentError: a missing platform or end effector for a URDF path.
     """
     path, bundled = _resolve_source(source)
     if bundled is not None:
-        platform = platform or bundled.platform
-        end_effector = end_effector or bundled.end_effector
+        platform = bundled.platform if platform is None else platform
+        end_effector = bundled.end_effector if end_effector is None else end_effector
     if platform is None:
         raise InvalidArgumentError(
             "platform",
@@ -719,12 +751,26 @@ def compose(
     if placement is None:
         placement = pin.SE3.Identity()
     elif not isinstance(placement, pin.SE3):
-        arr = np.asarray(placement, dtype=float)
+        try:
+            arr = np.asarray(placement, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise InvalidArgumentError("placement", placement, "a pin.SE3 or a 4×4 homogeneous matrix") from exc
         if arr.shape != (4, 4):
             from .exceptions import ShapeError
 
             raise ShapeError("placement", (4, 4), arr.shape, "a pin.SE3 or a homogeneous matrix")
-        placement = pin.SE3(arr[:3, :3], arr[:3, 3])
+        if not np.isfinite(arr).all():
+            raise InvalidArgumentError("placement", arr, "a finite homogeneous matrix")
+        rot = arr[:3, :3]
+        if (
+            np.abs(rot.T @ rot - np.eye(3)).max() > 1e-9
+            or abs(np.linalg.det(rot) - 1.0) > 1e-9
+            or np.abs(arr[3] - [0, 0, 0, 1]).max() > 0
+        ):
+            raise InvalidArgumentError(
+                "placement", arr, "a rigid transform: orthonormal rotation with det +1, last row [0, 0, 0, 1]"
+            )
+        placement = pin.SE3(rot, arr[:3, 3])
     base, frame = _base_model()
     model = pin.appendModel(base, p_model, frame, pin.SE3.Identity())
     if mount_frame is None:

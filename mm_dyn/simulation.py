@@ -115,7 +115,8 @@ def simulate(
             than 20,000 steps on an interactive terminal.
 
     Returns:
-        The :class:`Trajectory`, sampled every ``dt`` from 0 to ``t_final``.
+        The :class:`Trajectory`, sampled every ``dt`` from 0 to ``t_final`` (a last,
+        shorter step ends exactly at ``t_final`` when it is not a multiple of ``dt``).
 
     Raises:
         SimulationError: the state or the controller output became NaN/inf.
@@ -131,8 +132,14 @@ def simulate(
         controller = _zero_controller(plant.nu)
     elif not callable(controller):
         raise InvalidArgumentError("controller", controller, "a callable (t, q, v) -> tau")
-    steps = round(t_final / dt)
+    if method != "rk4":
+        rtol = as_positive("rtol", rtol)
+        atol = as_positive("atol", atol)
+    steps = int(np.floor(t_final / dt + 1e-9))
     t = np.arange(steps + 1) * dt
+    if t_final - t[-1] > 1e-9 * dt:  # a last, shorter step ends exactly at t_final
+        t = np.append(t, t_final)
+        steps += 1
     n, nv, nu = plant.n, plant.nv, plant.nu
     cons = plant.constraint
 
@@ -157,16 +164,19 @@ def simulate(
     info: dict = {"method": method}
     if method == "rk4":
         q, v = q0.copy(), v0.copy()
-        h2 = dt / 2
+        h, h2 = dt, dt / 2
         for i in range(steps):
             ti = t[i]
+            if i == steps - 1:
+                h = t[i + 1] - ti
+                h2 = h / 2
             Q[i], V[i] = q, v
             k1q, k1v, TAU[i] = rhs(ti, q, v)
             k2q, k2v, _ = rhs(ti + h2, q + h2 * k1q, v + h2 * k1v)
             k3q, k3v, _ = rhs(ti + h2, q + h2 * k2q, v + h2 * k2v)
-            k4q, k4v, _ = rhs(ti + dt, q + dt * k3q, v + dt * k3v)
-            q = q + (dt / 6) * (k1q + 2 * k2q + 2 * k3q + k4q)
-            v = v + (dt / 6) * (k1v + 2 * k2v + 2 * k3v + k4v)
+            k4q, k4v, _ = rhs(ti + h, q + h * k3q, v + h * k3v)
+            q = q + (h / 6) * (k1q + 2 * k2q + 2 * k3q + k4q)
+            v = v + (h / 6) * (k1v + 2 * k2v + 2 * k3v + k4v)
             if not (np.isfinite(q).all() and np.isfinite(v).all()):
                 raise SimulationError(t[i + 1], "the state diverged (NaN or inf)")
             if bar is not None and i % 100 == 0:

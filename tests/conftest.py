@@ -9,7 +9,7 @@ import pytest
 
 import mm_dyn
 
-ROBOT_NAMES = ("planar_2dof", "omni_3dof", "omni_3dof_real", "omni_platform", "tiago", "omni_ur5")
+ROBOT_NAMES = ("planar_2dof", "omni_3dof", "omni_3dof_real", "omni_platform", "free_base", "tiago", "omni_ur5")
 
 
 @functools.cache
@@ -33,6 +33,14 @@ def make_robot(name: str, friction: bool = True) -> mm_dyn.MobileManipulator:
             "tool0",
             mount_frame="arm_mount",
             package_dirs=dirs,
+            friction=friction,
+        )
+    if name == "free_base":
+        # the omni_3dof tree on a free planar base (no wheel constraint; base forces are inputs)
+        return mm_dyn.load(
+            mm_dyn.urdf_directory() / "omni_3dof.urdf",
+            platform=mm_dyn.Omnidirectional([]),
+            end_effector="tool",
             friction=friction,
         )
     return mm_dyn.load(name, friction=friction)

@@ -195,3 +195,39 @@ def test_variant_name_is_checked():
     robot = make_robot("planar_2dof")
     with pytest.raises(mm_dyn.ModelVariantError, match="no_coupling"):
         robot.reduced_dynamics(robot.neutral(), np.zeros(robot.nv), model="partial")
+
+
+@pytest.mark.parametrize("variant", ["no_coupling", "decoupled"])
+def test_partial_state_forward_inverse_and_state_space(variant):
+    """The variants' K v' = S tau + C assembled by hand from the variant's M and h, and F, F'v."""
+    robot = make_robot("omni_3dof")
+    rng = np.random.default_rng(21)
+    for _ in range(5):
+        q, v, tau = random_state(robot, rng)
+        qdot = robot.qdot(q, v)
+        M, h = robot.variant_terms(q, qdot, variant)
+        F = robot.F(q)
+        Fdv = robot.F_dot(q, v) @ v
+        E = np.zeros((robot.n, robot.nu))
+        E[robot.input_indices, np.arange(robot.nu)] = 1.0
+        K = F.T @ M @ F
+        rhs = F.T @ (E @ tau - M @ Fdv - h)
+        vdot = np.linalg.solve(K, rhs)
+        np.testing.assert_allclose(robot.forward_dynamics(q, v, tau, model=variant), vdot, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(robot.inverse_dynamics(q, v, vdot, model=variant), tau, rtol=1e-8, atol=1e-8)
+        a, B = robot.state_space(np.concatenate([q, v]), model=variant)
+        np.testing.assert_allclose(a + B @ tau, np.concatenate([qdot, vdot]), rtol=1e-9, atol=1e-9)
+
+
+def test_refresh_after_editing_the_model():
+    """Edits of robot.model reach every path after refresh(); the fast path agrees with the general one."""
+    robot = mm_dyn.load("omni_3dof")
+    rng = np.random.default_rng(4)
+    q, v, tau = random_state(robot, rng)
+    robot.model.inertias[robot.model.getJointId("joint2")].mass *= 1.3
+    robot.model.armature[robot.index("wheel1_joint")] = 0.01
+    robot.refresh()
+    np.testing.assert_allclose(
+        robot.forward_dynamics(q, v, tau), robot.reduced_dynamics(q, v).forward(tau), rtol=1e-10, atol=1e-10
+    )
+    assert robot.mass_matrix(q)[robot.index("wheel1_joint"), robot.index("wheel1_joint")] > 0.01

@@ -168,3 +168,68 @@ def test_composition_with_unknown_mount_frame():
             "tool0",
             mount_frame="top_plate",
         )
+
+
+def test_fixed_joint_named_as_a_wheel():
+    path = mm_dyn.urdf_directory() / "planar_2dof.urdf"
+    with pytest.raises(mm_dyn.WheelError, match="fixed joint"):
+        mm_dyn.load(
+            path, platform=mm_dyn.DifferentialDrive("arm_mount_joint", "right_wheel_joint"), end_effector="tool"
+        )
+
+
+def test_directory_and_non_path_sources(tmp_path):
+    with pytest.raises(mm_dyn.URDFError, match="directory"):
+        mm_dyn.load(tmp_path, platform=mm_dyn.Omnidirectional(), end_effector="tool")
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="bundled robot name"):
+        mm_dyn.load(5)
+
+
+def test_floating_joint_in_the_urdf_is_rejected(tmp_path):
+    text = (mm_dyn.urdf_directory() / "planar_2dof.urdf").read_text()
+    path = tmp_path / "floating.urdf"
+    path.write_text(text.replace('<joint name="joint2" type="revolute">', '<joint name="joint2" type="floating">'))
+    with pytest.raises(mm_dyn.URDFError, match="1-DOF joints"):
+        mm_dyn.load(
+            path, platform=mm_dyn.DifferentialDrive("left_wheel_joint", "right_wheel_joint"), end_effector="tool"
+        )
+
+
+def test_bad_composition_placement():
+    path, _ = mm_dyn.example_robot_data_urdf("ur5")
+    omni = mm_dyn.Omnidirectional(["wheel1_joint", "wheel2_joint", "wheel3_joint"])
+    for bad, match in ((2 * np.eye(4), "rigid transform"), (np.full((4, 4), np.nan), "finite"), ("abc", "4×4")):
+        with pytest.raises(mm_dyn.InvalidArgumentError, match=match):
+            mm_dyn.compose("omni_platform", path, omni, "tool0", mount_frame="arm_mount", placement=bad)
+
+
+def test_scalar_arguments_are_checked():
+    robot = make_robot("planar_2dof")
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="radius"):
+        mm_dyn.Wheel("w", radius="big")
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="list"):
+        mm_dyn.Omnidirectional(None)
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="base_range"):
+        robot.random_configuration(base_range=np.nan)
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="tol"):
+        robot.reduced_velocity(robot.neutral(), np.zeros(robot.n), tol=np.nan)
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="rtol"):
+        mm_dyn.simulate(robot, None, robot.neutral(), np.zeros(robot.nv), 0.01, method="DOP853", rtol=np.nan)
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="complex"):
+        robot.forward_dynamics(robot.neutral(), np.zeros(robot.nv), np.zeros(robot.nu) + 1j)
+    with pytest.raises(mm_dyn.ShapeError, match="numeric"):
+        robot.forward_dynamics(robot.neutral(), np.zeros(robot.nv), "a")
+    r = robot.reduced_dynamics(robot.neutral(), np.zeros(robot.nv))
+    with pytest.raises(mm_dyn.ShapeError):
+        r.forward(np.zeros(3))
+    with pytest.raises(mm_dyn.NonFiniteError):
+        r.inverse(np.full(robot.nv, np.nan))
+
+
+def test_simulation_ends_exactly_at_t_final():
+    robot = make_robot("planar_2dof")
+    v0 = np.full(robot.nv, 0.2)
+    traj = mm_dyn.simulate(robot, None, robot.neutral(), v0, 0.25, 0.1)
+    np.testing.assert_allclose(traj.t, [0.0, 0.1, 0.2, 0.25])
+    ref = mm_dyn.simulate(robot, None, robot.neutral(), v0, 0.25, 0.001)
+    np.testing.assert_allclose(traj.q[-1], ref.q[-1], atol=1e-6)

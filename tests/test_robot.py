@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
+import pytest
 
 import mm_dyn
 
@@ -79,3 +80,20 @@ def test_composed_arm_sits_where_it_was_mounted(rng):
 def test_bundled_robot_summary_mentions_wheels_and_masses():
     text = make_robot("omni_3dof").summary()
     assert "radius 0.0245 m" in text and "total 37.75" in text
+
+
+def test_added_frame_is_usable_everywhere(rng):
+    robot = mm_dyn.load("planar_2dof")
+    copy_ = robot.without_friction()
+    for k in range(20):
+        robot.add_frame(f"probe{k}", parent="platform", translation=(0.1 * k, 0.2, 0.0))
+    q = robot.random_configuration(rng)
+    T = robot.transform_platform_to_world(q)
+    expected = T[:3, :3] @ np.array([0.5, 0.2, 0.0]) + T[:3, 3]
+    np.testing.assert_allclose(robot.end_effector_position(q, frame="probe5"), expected, atol=1e-12)
+    for _ in range(200):
+        robot.constraint_matrix(q)  # constraint rows use joint data only
+    assert not copy_.model.existFrame("probe0")  # the copy has its own model
+    np.testing.assert_allclose(copy_.F(q), robot.F(q))
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="does not have yet"):
+        robot.add_frame("probe1")

@@ -11,6 +11,39 @@ import mm_dyn
 from .conftest import ROBOT_NAMES, make_robot
 
 
+def _rolling_invariant(robot, q):
+    """A holonomic consequence of the rolling constraints, from the closed-form wheel kinematics [m]."""
+    if isinstance(robot.platform, mm_dyn.DifferentialDrive):
+        # phi' = r (w_right - w_left) / (2 b): b phi - r (theta_r - theta_l) / 2 is constant
+        left, right = robot.wheels
+        r, b = left.radius, abs(left.center_in_platform[1])
+        return b * q[:, 2] - r * (q[:, right.index] - q[:, left.index]) / 2
+    # three orthogonal wheels 120 deg apart at distance L: sum_i r w_i = -3 L phi'
+    r, L = robot.wheels[0].radius, np.linalg.norm(robot.wheels[0].center_in_platform[:2])
+    return r * q[:, robot.wheel_indices].sum(axis=1) + 3 * L * q[:, 2]
+
+
+def assert_constraints_hold(robot, traj):
+    """The integrated path itself (not F v re-evaluated) satisfies the wheel constraints.
+
+    Rolling: a linear invariant of the constraints (rim travel [m]), kept by RK4 to round-off (1e-9 m).
+    No slip: A(q_i) applied to a central difference of the integrated q is the
+    O(dt²) truncation error of that difference: it drops 4× when the difference step halves.
+    """
+    if robot.k == 0:
+        return
+    inv = _rolling_invariant(robot, traj.q)
+    assert np.abs(inv - inv[0]).max() < 1e-9
+    viol = []
+    for stride in (4, 2):
+        i = np.arange(stride, len(traj.t) - stride, 50)
+        h = traj.t[stride] - traj.t[0]
+        qd = (traj.q[i + stride] - traj.q[i - stride]) / (2 * h)
+        viol.append(max(np.abs(robot.constraint_matrix(traj.q[j]) @ d).max() for j, d in zip(i, qd, strict=True)))
+    assert viol[1] < 1e-4
+    assert 3.0 < viol[0] / viol[1] < 5.0, viol
+
+
 @pytest.mark.parametrize("name", ROBOT_NAMES)
 def test_energy_conserved_without_input_or_friction(name):
     robot = make_robot(name, friction=False)
@@ -22,7 +55,7 @@ def test_energy_conserved_without_input_or_friction(name):
     kinetic0 = robot.kinetic_energy(q0, traj.qdot[0])
     drift = np.abs(E - E[0]).max() / kinetic0
     assert drift < 1e-6, drift
-    assert np.abs(traj.constraint_violation()).max() < 1e-9
+    assert_constraints_hold(robot, traj)
 
 
 @pytest.mark.parametrize(
@@ -45,7 +78,7 @@ def test_energy_lost_equals_dissipated_power(name, t_final, dt):
     dissipated = simpson(traj.dissipated_power(), x=traj.t)
     assert lost > 0
     assert abs(lost - dissipated) < 1e-6 * dissipated, (lost, dissipated)
-    assert np.abs(traj.constraint_violation()).max() < 1e-9
+    assert_constraints_hold(robot, traj)
 
 
 def test_work_of_inputs_balances_energy():

@@ -266,8 +266,8 @@ def omni_3dof(name: str, with_arm: bool = True) -> str:
                 "continuous",
                 "base_link",
                 f"wheel{k}_link",
-                f"{dist * math.cos(a):.10g} {dist * math.sin(a):.10g} {r}",
-                rpy=f"0 0 {yaw:.10g}",
+                f"{dist * math.cos(a):.17g} {dist * math.sin(a):.17g} {r}",
+                rpy=f"0 0 {yaw:.17g}",
                 axis="0 1 0",
                 damping=p["damping"],
             )

@@ -40,7 +40,7 @@
   <joint name="wheel1_joint" type="continuous">
     <parent link="base_link"/>
     <child link="wheel1_link"/>
-    <origin xyz="1.089935651e-17 0.178 0.0245" rpy="0 0 0"/>
+    <origin xyz="1.0899356512411443e-17 0.17799999999999999 0.0245" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <dynamics damping="0.1" friction="0"/>
     <limit effort="100" velocity="50"/>
@@ -64,7 +64,7 @@
   <joint name="wheel2_joint" type="continuous">
     <parent link="base_link"/>
     <child link="wheel2_link"/>
-    <origin xyz="-0.1541525219 -0.089 0.0245" rpy="0 0 2.094395102"/>
+    <origin xyz="-0.15415252187363007 -0.08900000000000001 0.0245" rpy="0 0 2.0943951023931957"/>
     <axis xyz="0 1 0"/>
     <dynamics damping="0.1" friction="0"/>
     <limit effort="100" velocity="50"/>
@@ -88,7 +88,7 @@
   <joint name="wheel3_joint" type="continuous">
     <parent link="base_link"/>
     <child link="wheel3_link"/>
-    <origin xyz="0.1541525219 -0.089 0.0245" rpy="0 0 4.188790205"/>
+    <origin xyz="0.15415252187363002 -0.089000000000000079 0.0245" rpy="0 0 4.1887902047863905"/>
     <axis xyz="0 1 0"/>
     <dynamics damping="0.1" friction="0"/>
     <limit effort="100" velocity="50"/>
