@@ -1,0 +1,134 @@
+"""Shared helpers of the control experiments (Sections 5.2 and 5.3): metrics, tables, figures, HTML.
+
+Definitions used in every ``metrics.json``:
+
+- RMS of a signal e(t) sampled on the simulation grid: sqrt(mean_t |e(t)|²), with |·| the
+  Euclidean norm for vectors (end-effector position error [m], output error [m]);
+- maximum: max_t |e(t)|;
+- peak torque: max over time and inputs of |τ_i(t)| [N·m]; RMS torque: sqrt(mean_t |τ(t)|²) [N·m].
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+
+def rms(x: np.ndarray) -> float:
+    """sqrt(mean over time of |x(t)|²); x of shape (N,) or (N, d)."""
+    x = np.asarray(x, dtype=float)
+    if x.ndim == 1:
+        return float(np.sqrt(np.mean(x * x)))
+    return float(np.sqrt(np.mean(np.sum(x * x, axis=1))))
+
+
+def vmax(x: np.ndarray) -> float:
+    """max over time of |x(t)|; x of shape (N,) or (N, d)."""
+    x = np.asarray(x, dtype=float)
+    if x.ndim == 1:
+        return float(np.max(np.abs(x)))
+    return float(np.max(np.linalg.norm(x, axis=1)))
+
+
+def torque_metrics(tau: np.ndarray, names: Sequence[str]) -> dict:
+    """Peak and RMS torque [N·m], overall and per input."""
+    tau = np.asarray(tau, dtype=float)
+    return {
+        "tau_peak_Nm": float(np.max(np.abs(tau))),
+        "tau_rms_Nm": rms(tau),
+        "tau_peak_per_input_Nm": {n: float(np.max(np.abs(tau[:, i]))) for i, n in enumerate(names)},
+        "tau_rms_per_input_Nm": {n: rms(tau[:, i]) for i, n in enumerate(names)},
+    }
+
+
+def claim(name: str, numerator: float, denominator: float, threshold: float, what: str) -> dict:
+    """A claim entry: ratio = numerator / denominator, passes when ratio ≥ threshold."""
+    ratio = numerator / denominator if denominator > 0 else math.inf
+    return {
+        "claim": name,
+        "ratio": ratio,
+        "threshold": threshold,
+        "pass": bool(ratio >= threshold),
+        "numerator": numerator,
+        "denominator": denominator,
+        "what": what,
+    }
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _jsonable(obj.tolist())
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return str(obj)
+    return obj
+
+
+def write_metrics(out_dir: Path, metrics: dict) -> Path:
+    """Write ``out_dir/metrics.json`` (numpy values converted) and return its path."""
+    path = out_dir / "metrics.json"
+    path.write_text(json.dumps(_jsonable(metrics), indent=2))
+    return path
+
+
+def format_table(header: Sequence[str], rows: Sequence[Sequence], title: str = "") -> str:
+    """A plain-text table; floats in compact scientific or fixed notation."""
+
+    def fmt(x):
+        if isinstance(x, bool):
+            return "yes" if x else "NO"
+        if isinstance(x, float | np.floating):
+            ax = abs(float(x))
+            if ax != 0.0 and (ax < 1e-3 or ax >= 1e4):
+                return f"{float(x):.3e}"
+            return f"{float(x):.4f}"
+        return str(x)
+
+    cells = [[fmt(c) for c in r] for r in rows]
+    widths = [max(len(h), *(len(r[i]) for r in cells)) for i, h in enumerate(header)]
+    line = "  ".join(h.ljust(w) for h, w in zip(header, widths, strict=True))
+    out = [title] if title else []
+    out += [line, "-" * len(line)]
+    out += ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)) for r in cells]
+    return "\n".join(out)
+
+
+def pyplot():
+    """matplotlib.pyplot with the non-interactive Agg backend."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def export_animation(robot, trajectory, path: Path, reference) -> Path | None:
+    """Write an HTML animation with mm_dyn.viz if that module is available; None otherwise."""
+    try:
+        from mm_dyn import viz
+    except ImportError as exc:
+        print(f"note: HTML animation skipped ({exc})")
+        return None
+    return viz.export_html(robot, trajectory, path, reference=reference)
+
+
+__all__ = [
+    "claim",
+    "export_animation",
+    "format_table",
+    "pyplot",
+    "rms",
+    "torque_metrics",
+    "vmax",
+    "write_metrics",
+]
