@@ -683,17 +683,23 @@ def _radii(path: Path, platform: Platform, model: pin.Model) -> dict[str, float 
 def _visual_from_urdf(model, base, frame, parts, dirs) -> pin.GeometryModel:
     """Visual geometry of base + appended URDF parts, built like the kinematic model.
 
-    Each part is (urdf_path, model_parsed_from_it, model_to_append, placement, mount_frame_id).
+    Each part is (urdf_path, model_parsed_from_it, model_to_append, placement, mount_frame_id[, prefix]);
+    geometry names that an earlier part already uses get the part's prefix (default ``arm_``).
     """
     geom = pin.GeometryModel()
     combined_model = base
-    for path, parsed, appended, placement, fid in parts:
+    for path, parsed, appended, placement, fid, *prefix in parts:
         try:
             g = pin.buildGeomFromUrdf(parsed, str(path), pin.GeometryType.VISUAL, package_dirs=dirs)
         except (RuntimeError, ValueError) as exc:
             raise URDFError(
                 str(path), f"its visual geometry could not be loaded ({exc}); pass package_dirs=[...]"
             ) from exc
+        taken = {go.name for go in geom.geometryObjects}
+        for i, go in enumerate(g.geometryObjects):
+            if go.name in taken:  # e.g. the platform's and the arm's base_link_0
+                go.name = (prefix[0] if prefix else "arm_") + go.name
+                g.geometryObjects[i] = go
         combined_model, geom = pin.appendModel(combined_model, appended, geom, g, fid, placement)
     return geom
 
@@ -800,7 +806,10 @@ def compose(
             model,
             base,
             frame,
-            [(p_path, p_model, p_model, pin.SE3.Identity(), frame), (a_path, a_model, a_appended, placement, mount_id)],
+            [
+                (p_path, p_model, p_model, pin.SE3.Identity(), frame),
+                (a_path, a_model, a_appended, placement, mount_id, arm_prefix),
+            ],
             dirs,
         )
 

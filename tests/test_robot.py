@@ -49,7 +49,7 @@ def test_tiago_loads_from_wheel_names_and_end_effector_alone():
 
 def test_composed_arm_sits_where_it_was_mounted(rng):
     """End effector of UR5-on-platform = platform pose · mount · UR5's own forward kinematics."""
-    path, _ = mm_dyn.example_robot_data_urdf("ur5")
+    path, dirs = mm_dyn.example_robot_data_urdf("ur5")
     placement = pin.SE3(pin.utils.rpyToMatrix(0.0, 0.0, 0.3), np.array([0.05, -0.02, 0.01]))
     robot = mm_dyn.compose(
         "omni_platform",
@@ -58,6 +58,7 @@ def test_composed_arm_sits_where_it_was_mounted(rng):
         "tool0",
         mount_frame="arm_mount",
         placement=placement.homogeneous,
+        package_dirs=dirs,
     )
     ur5 = pin.buildModelFromUrdf(str(path))
     ur5_data = ur5.createData()
@@ -71,6 +72,8 @@ def test_composed_arm_sits_where_it_was_mounted(rng):
     np.testing.assert_allclose(robot.transform_end_effector_to_world(q), expected.homogeneous, atol=1e-12)
     # UR5's base_link clashes with the platform's and was prefixed; its joints kept their names
     assert robot.model.existFrame("arm_base_link") and "shoulder_pan_joint" in robot.coordinate_names
+    visual_names = [g.name for g in robot.visual_model.geometryObjects]
+    assert len(visual_names) == len(set(visual_names)) and "arm_base_link_0" in visual_names
     total = sum(i.mass for i in robot.model.inertias)
     ur5_mass = sum(i.mass for i in ur5.inertias)
     platform_mass = sum(i.mass for i in make_robot("omni_platform").model.inertias)

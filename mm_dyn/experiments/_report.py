@@ -113,13 +113,14 @@ def pyplot():
 
 
 def export_animation(robot, trajectory, path: Path, reference) -> Path | None:
-    """Write an HTML animation with mm_dyn.viz if that module is available; None otherwise."""
+    """Write an HTML animation with mm_dyn.viz; None (with a printed note) where meshcat is missing."""
+    from mm_dyn import viz
+
     try:
-        from mm_dyn import viz
-    except ImportError as exc:
+        return viz.export_html(robot, trajectory, path, reference=reference)
+    except viz.MeshcatUnavailableError as exc:
         print(f"note: HTML animation skipped ({exc})")
         return None
-    return viz.export_html(robot, trajectory, path, reference=reference)
 
 
 __all__ = [
