@@ -1,0 +1,356 @@
+"""Section 5.1: the double task of Eq. (53) on the planar mobile manipulator (Fig. 3, Fig. 4).
+
+Task 1 (0-3 s): x_d = (0.707 t + 0.889, 0.707 t + 0.389) with V1 = ½ q'ᵀq'. Task 2
+(3-6 s): x_d = ((t - 3) + 3.01, 2.51) with V2 = ½ q'ᵀq' + ½ τᵀτ, τ = Jᵀ(q) f and a
+static force f = [0, 10] N on the end effector (ERRATA: task 2 runs 3 s, like task 1).
+q = (x_p, y_p, phi, theta1, theta2), the kinematic coordinates of ``planar_2dof``.
+
+The paper gives no initial configuration; the choice (heading 45°, along task 1,
+theta1 = 0.5 rad, theta2 = -1.2 rad, the platform placed so that f(q0) = (0.889, 0.389))
+is in :data:`SETTINGS` and in ``metrics.json``.
+
+Compared: the initial solution (zero self-motion throughout, q' = J_e⁺[x_d'; 0]), the
+plan optimised by Powell's method over the initial values [c; λ_g] of every shooting
+segment (:class:`~mm_dyn.planning.Planner`), and an independent optimum by direct
+transcription (:func:`~mm_dyn.planning.transcribe`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..robot import load
+from ._report import export_animation, format_table, pyplot, write_metrics
+
+#: Choices the paper leaves open (written to metrics.json as "settings").
+SETTINGS: dict = {
+    "robot": "planar_2dof",
+    "q0": {"platform_yaw_rad": math.pi / 4, "joint1_rad": 0.5, "joint2_rad": -1.2, "ee_xy_m": [0.889, 0.389]},
+    "task1": {"t0_s": 0.0, "tf_s": 3.0, "start_m": [0.889, 0.389], "velocity_m_per_s": [0.707, 0.707]},
+    "task2": {"t0_s": 3.0, "tf_s": 6.0, "start_m": [3.01, 2.51], "velocity_m_per_s": [1.0, 0.0]},
+    "force_N": [0.0, 10.0, 0.0],
+    "sigma": 1.0,
+    "mu": [1.0, 1.0],
+    "feedback_gain_per_s": 5.0,
+    "integrator": "dopri5",
+    "rtol": 1e-6,
+    "atol": 1e-6,
+    "max_step_s": 0.5,
+    "sample_step_s": 0.02,
+    "max_growth_per_segment": 3.0,
+    "powell": {"maxiter": 6, "maxfev": 1500, "rounds": 2, "precondition": True, "xtol": 1e-4, "ftol": 1e-8},
+    "transcription": {"intervals_per_task": 30, "method": "SLSQP"},
+    "quick": {"powell_maxfev": 40, "transcription_intervals_per_task": 8},
+}
+
+#: Largest relative excess of the planner's optimum over the transcription optimum that counts as agreement.
+AGREEMENT = 0.02
+
+
+def initial_configuration(robot) -> np.ndarray:
+    """q0 (full) with heading 45°, theta1 = 0.5, theta2 = -1.2 and f(q0) = (0.889, 0.389)."""
+    s = SETTINGS["q0"]
+    q = np.zeros(robot.n)
+    q[robot.index("platform_yaw")] = s["platform_yaw_rad"]
+    q[robot.index("joint1")] = s["joint1_rad"]
+    q[robot.index("joint2")] = s["joint2_rad"]
+    p = robot.end_effector_position(q)
+    q[0] = s["ee_xy_m"][0] - p[0]
+    q[1] = s["ee_xy_m"][1] - p[1]
+    return q
+
+
+def make_planner(robot=None, *, segments=None, quick: bool = False):
+    """The Eq. (53) double task as a :class:`~mm_dyn.planning.Planner` (segments: default suggested)."""
+    from ..planning import Planner, Task, TorqueNorm
+
+    robot = robot or load(SETTINGS["robot"])
+    a, b = SETTINGS["task1"], SETTINGS["task2"]
+    t1 = Task.line(a["t0_s"], a["tf_s"], a["start_m"], a["velocity_m_per_s"], mu=SETTINGS["mu"][0], name="task 1")
+    t2 = Task.line(
+        b["t0_s"],
+        b["tf_s"],
+        b["start_m"],
+        b["velocity_m_per_s"],
+        beta=TorqueNorm(robot),
+        force=SETTINGS["force_N"],
+        mu=SETTINGS["mu"][1],
+        name="task 2",
+    )
+    planner = Planner(
+        robot,
+        [t1, t2],
+        initial_configuration(robot),
+        gain=SETTINGS["feedback_gain_per_s"],
+        dt=SETTINGS["sample_step_s"],
+        method=SETTINGS["integrator"],
+        rtol=SETTINGS["rtol"],
+        atol=SETTINGS["atol"],
+        max_step=SETTINGS["max_step_s"],
+    )
+    if segments is None:
+        segments = planner.suggest_segments(SETTINGS["max_growth_per_segment"])
+    return planner.with_segments(segments) if tuple(segments) != planner.segments else planner
+
+
+def _plan_metrics(robot, plan) -> dict:
+    names = [robot.coordinate_names[i] for i in robot.kinematic_indices]
+    comm = plan.commutation_configurations[0][robot.kinematic_indices]
+    arm = [robot.index(j) for j in ("joint1", "joint2")]
+    return {
+        "V_o": plan.total_cost,
+        "task_costs": plan.task_costs.tolist(),
+        "commutation_configuration": dict(zip(names, comm.tolist(), strict=True)),
+        "max_path_error_m": plan.max_path_error,
+        "max_no_slip_violation_m_per_s": plan.max_no_slip_violation,
+        "joint_range_rad": {
+            robot.coordinate_names[i]: [float(plan.q[:, i].min()), float(plan.q[:, i].max())] for i in arm
+        },
+    }
+
+
+def _torque_norm(robot, plan, force) -> np.ndarray:
+    from ..planning import TorqueNorm
+
+    tn = TorqueNorm(robot, force)
+    return np.array([tn.value(q) for q in plan.q_kinematic])
+
+
+def _arm_points(robot, q) -> np.ndarray:
+    """Platform centre, arm base, elbow, end effector in the plane, shape (4, 2) [m]."""
+    frames = ("platform", "joint1", "joint2", robot.end_effector)
+    return np.array([robot.transform_frame_to_world(q, f)[:2, 3] for f in frames])
+
+
+def _platform_outline(q, length: float = 0.6, width: float = 0.4) -> np.ndarray:
+    c, s = math.cos(q[2]), math.sin(q[2])
+    corners = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1], [1, 1]]) * [length / 2, width / 2]
+    R = np.array([[c, -s], [s, c]])
+    return corners @ R.T + q[:2]
+
+
+def _figure_motion(robot, plans: list, titles: list[str], path: Path, tasks, note: str = "") -> Path:
+    plt = pyplot()
+    fig, axes = plt.subplots(1, len(plans), figsize=(6.4 * len(plans), 5.2))
+    axes = np.atleast_1d(axes)
+    ts = np.linspace(tasks[0].t0, tasks[-1].tf, 200)
+    xd = np.array([next(t for t in tasks if t.t0 <= tt <= t.tf).reference(tt)[0] for tt in ts])
+    for ax, plan, title in zip(axes, plans, titles, strict=True):
+        ax.plot(xd[:, 0], xd[:, 1], "k--", lw=1.0, label="desired end-effector path $x_d$")
+        ax.plot(plan.ee_position[:, 0], plan.ee_position[:, 1], color="tab:red", lw=1.5, label="end effector")
+        ax.plot(plan.q[:, 0], plan.q[:, 1], color="tab:blue", lw=1.5, label="platform centre")
+        for k, tk in enumerate(np.linspace(tasks[0].t0, tasks[-1].tf, 13)):
+            j = int(np.argmin(np.abs(plan.t - tk)))
+            q = plan.q[j]
+            out = _platform_outline(q)
+            pts = _arm_points(robot, q)
+            alpha = 0.35 + 0.65 * k / 12
+            ax.plot(out[:, 0], out[:, 1], color="0.5", lw=0.8, alpha=alpha)
+            ax.plot(pts[1:, 0], pts[1:, 1], "-o", color="tab:orange", lw=1.6, ms=2.5, alpha=alpha)
+            ax.plot(pts[:2, 0], pts[:2, 1], "-", color="0.5", lw=0.6, alpha=alpha)
+        ax.set_title(f"{title}: $V_o$ = {plan.total_cost:.2f}")
+        ax.set_xlabel("x [m]")
+        ax.set_aspect("equal", adjustable="box")
+        ax.grid(True, alpha=0.3)
+    lo = np.min([ax.get_xlim()[0] for ax in axes]), np.min([ax.get_ylim()[0] for ax in axes])
+    hi = np.max([ax.get_xlim()[1] for ax in axes]), np.max([ax.get_ylim()[1] for ax in axes])
+    for ax in axes:
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+    axes[0].set_ylabel("y [m]")
+    axes[0].legend(loc="upper left", fontsize=8)
+    fig.suptitle(
+        "Double task of Eq. (53): platform path and arm snapshots every 0.5 s (Fig. 3)" + (f"\n{note}" if note else "")
+    )
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def _figure_torque(
+    robot, curves: list[tuple[str, np.ndarray, np.ndarray]], path: Path, t_switch: float, note: str = ""
+) -> Path:
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(7.5, 4.2))
+    for label, t, y in curves:
+        ax.plot(t, y, label=label)
+    ax.axvspan(0.0, t_switch, color="0.9", zorder=0)
+    ax.axvline(t_switch, color="0.4", lw=0.8)
+    ax.text(
+        0.02, 0.03, "task 1: force not applied (shown for reference)", transform=ax.transAxes, va="bottom", fontsize=8
+    )
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel(r"$\frac{1}{2}\tau^T\tau$ [N$^2$m$^2$]  ($\tau = J^T f$, $f$ = [0, 10] N)")
+    ax.set_title("Torque norm along the double task (Fig. 4)" + (f"\n{note}" if note else ""), fontsize=10)
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="center right", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
+    """Plan the double task, write ``metrics.json``, ``fig3_motion.png``, ``fig4_torque.png`` (and an HTML animation).
+
+    Args:
+        out_dir: Output directory (created).
+        html: Also write ``planning.html`` with :func:`mm_dyn.viz.export_html`.
+        quick: A short search and a coarse transcription (for tests).
+
+    Returns:
+        The metrics.
+    """
+    from ..planning import transcribe
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    robot = load(SETTINGS["robot"])
+    planner = make_planner(robot)
+    rho = planner.growth_rates()
+    powell = dict(SETTINGS["powell"])
+    if quick:
+        powell.update(maxfev=SETTINGS["quick"]["powell_maxfev"], maxiter=1, rounds=1, precondition=False)
+    result = planner.optimize(
+        maxiter=powell["maxiter"],
+        maxfev=powell["maxfev"],
+        rounds=powell["rounds"],
+        precondition=powell["precondition"],
+        xtol=powell["xtol"],
+        ftol=powell["ftol"],
+    )
+    initial, final = result.initial_plan, result.plan
+    intervals = (
+        SETTINGS["quick"]["transcription_intervals_per_task"]
+        if quick
+        else SETTINGS["transcription"]["intervals_per_task"]
+    )
+    tr = transcribe(planner, intervals=intervals, method=SETTINGS["transcription"]["method"], initial=initial)
+    # Diagnostic: the transcription started from the optimised plan (is Powell's plan near a local optimum?)
+    tr_local = (
+        None
+        if quick
+        else transcribe(planner, intervals=intervals, method=SETTINGS["transcription"]["method"], initial=final)
+    )
+    rel = (final.total_cost - tr.cost) / tr.cost
+    if rel < 0:
+        verdict = f"lower than the transcription optimum (by {-100 * rel:.2f} %)"
+    elif rel <= AGREEMENT:
+        verdict = f"within {100 * AGREEMENT:.0f} % of the transcription optimum (+{100 * rel:.2f} %)"
+    else:
+        verdict = f"ABOVE the transcription optimum by {100 * rel:.2f} % (more than {100 * AGREEMENT:.0f} %)"
+    names = [robot.coordinate_names[i] for i in robot.kinematic_indices]
+    q0 = planner.q0[robot.kinematic_indices]
+    metrics = {
+        "experiment": "planning",
+        "quick": quick,
+        "settings": {**SETTINGS, "segments": list(planner.segments)},
+        "q0": dict(zip(names, q0.tolist(), strict=True)),
+        "growth_rate_per_task_per_s": rho.tolist(),
+        "initial_solution": {
+            "description": "zero self-motion throughout (c = 0, lambda_g = 0)",
+            **_plan_metrics(robot, initial),
+        },
+        "optimized": {
+            **_plan_metrics(robot, final),
+            "powell_evaluations": result.evaluations,
+            "powell_iterations": result.iterations,
+            "powell_wall_time_s": result.wall_time,
+            "powell_failed_evaluations": result.failed_evaluations,
+            "powell_message": result.message,
+            "start_cost": result.start_cost,
+            "parameters": result.parameters.tolist(),
+        },
+        "transcription": {
+            "V_o": tr.cost,
+            "task_costs": tr.task_costs.tolist(),
+            "initial_cost": tr.initial_cost,
+            "intervals_per_task": list(tr.intervals),
+            "method": SETTINGS["transcription"]["method"],
+            "success": tr.success,
+            "message": tr.message,
+            "iterations": tr.iterations,
+            "wall_time_s": tr.wall_time,
+            "max_path_error_m": tr.path_error,
+            "max_no_slip_violation_m_per_s": tr.no_slip_violation,
+            "commutation_configuration": dict(
+                zip(names, tr.q[intervals[0] if isinstance(intervals, tuple) else intervals].tolist(), strict=True)
+            ),
+        },
+        "transcription_from_optimized_plan": None
+        if tr_local is None
+        else {
+            "V_o": tr_local.cost,
+            "task_costs": tr_local.task_costs.tolist(),
+            "success": tr_local.success,
+            "note": "the same transcription started from the optimised plan instead of the initial solution",
+        },
+        "comparison": {
+            "optimized_minus_transcription_relative": rel,
+            "agreement_threshold": AGREEMENT,
+            "verdict": verdict,
+            "optimized_below_initial": bool(final.total_cost < initial.total_cost),
+        },
+    }
+    tasks = planner.tasks
+    note = f"optimised V_o = {final.total_cost:.2f}: {verdict} ({tr.cost:.2f})"
+    f3 = _figure_motion(
+        robot, [initial, final], ["initial solution", "optimised (Powell)"], out_dir / "fig3_motion.png", tasks, note
+    )
+    force = np.asarray(SETTINGS["force_N"])
+    curves = [
+        ("initial solution", initial.t, _torque_norm(robot, initial, force)),
+        ("optimised (Powell)", final.t, _torque_norm(robot, final, force)),
+    ]
+    from ..planning import TorqueNorm
+
+    tn = TorqueNorm(robot, force)
+    kin = np.asarray(robot.kinematic_indices)
+    qk_tr = np.tile(planner.q0[kin], (len(tr.t), 1))
+    qk_tr[:, planner.model.planned] = tr.q
+    curves.append(("direct transcription", tr.t, np.array([tn.value(q) for q in qk_tr])))
+    f4 = _figure_torque(robot, curves, out_dir / "fig4_torque.png", tasks[0].tf, note)
+    metrics["figures"] = [f3.name, f4.name]
+    if html:
+        path = export_animation(robot, final.to_trajectory(), out_dir / "planning.html", None)
+        if path is not None:
+            metrics["animation"] = Path(path).name
+    metrics["wall_time_s"] = time.perf_counter() - start
+    write_metrics(out_dir, metrics)
+    rows = []
+    for label, m in (("initial solution", metrics["initial_solution"]), ("optimised", metrics["optimized"])):
+        rows.append(
+            [
+                label,
+                m["V_o"],
+                m["task_costs"][0],
+                m["task_costs"][1],
+                m["max_path_error_m"],
+                m["max_no_slip_violation_m_per_s"],
+            ]
+        )
+    rows.append(["transcription", tr.cost, tr.task_costs[0], tr.task_costs[1], tr.path_error, tr.no_slip_violation])
+    print(
+        format_table(
+            ["plan", "V_o", "mu1 int V1", "mu2 int V2", "max path err [m]", "max no-slip [m/s]"],
+            rows,
+            title="Section 5.1 double task (Eq. 53), planar_2dof",
+        )
+    )
+    comm = metrics["optimized"]["commutation_configuration"]
+    print("q0: " + ", ".join(f"{k} = {v:.4f}" for k, v in metrics["q0"].items()))
+    print("commutation configuration (optimised): " + ", ".join(f"{k} = {v:.4f}" for k, v in comm.items()))
+    print(
+        f"segments {list(planner.segments)}, Powell: {result.evaluations} plan evaluations, "
+        f"{result.iterations} iterations, {result.wall_time:.1f} s; optimised V_o is {verdict}"
+    )
+    return metrics
+
+
+__all__ = ["AGREEMENT", "SETTINGS", "initial_configuration", "make_planner", "run"]

@@ -1,0 +1,123 @@
+"""Frame kinematics on the kinematic coordinates q_k (platform pose and arm joints), for planning.
+
+The planner and the costs evaluate a frame's world position p(q_k) ∈ R^3, its
+Jacobian J(q_k) = ∂p/∂q_k ∈ R^{3×n_k} (or the 6×n_k twist Jacobian) and the time
+derivative J'(q_k, q_k') many thousands of times per plan, so they call Pinocchio
+directly on a private ``pinocchio.Data`` instead of the validated public methods
+of :class:`~mm_dyn.MobileManipulator` (which re-check the arguments on every
+call). The wheel angles move no frame other than the wheels' own, so they are
+held at zero here; they are reconstructed after planning from the rolling
+constraints (:meth:`~mm_dyn.MobileManipulator.complete_qdot`).
+
+The map from q_k to Pinocchio's configuration (continuous joints as (cos, sin))
+is probed once through the public :meth:`~mm_dyn.MobileManipulator.to_pinocchio`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+class FrameKinematics:
+    """Position, Jacobian and Jacobian derivative of one frame w.r.t. the kinematic coordinates.
+
+    Args:
+        robot: The :class:`~mm_dyn.MobileManipulator`.
+        frame: Frame name (default: the robot's end effector).
+
+    Attributes:
+        kinematic_indices: Indices of q_k in the full q, shape (n_k,).
+        n: n_k, the number of kinematic coordinates.
+    """
+
+    def __init__(self, robot, frame: str | None = None) -> None:
+        self.robot = robot
+        self.model = robot.model
+        self.data = robot.model.createData()
+        self.fid = robot.frame_id(frame)
+        self.frame = frame if frame is not None else robot.end_effector
+        self.kinematic_indices = np.asarray(robot.kinematic_indices, dtype=int)
+        self.n = len(self.kinematic_indices)
+        self._v = np.zeros(robot.n)
+        # Where each kinematic coordinate lands in Pinocchio's configuration, probed through the
+        # public to_pinocchio(): one entry (plain joint) or a (cos, sin) pair (continuous joint).
+        zero = np.zeros(robot.n)
+        self._qpin = robot.to_pinocchio(zero)
+        plain_k, plain_p, cont_k, cont_p = [], [], [], []
+        for j, i in enumerate(self.kinematic_indices):
+            probe = zero.copy()
+            probe[i] = 0.3
+            changed = np.flatnonzero(np.abs(robot.to_pinocchio(probe) - self._qpin) > 1e-12)
+            if len(changed) == 1:
+                plain_k.append(j)
+                plain_p.append(changed[0])
+            else:
+                cont_k.append(j)
+                cont_p.append(changed[0])
+        self._plain_k, self._plain_p = np.array(plain_k, dtype=int), np.array(plain_p, dtype=int)
+        self._cont_k, self._cont_p = np.array(cont_k, dtype=int), np.array(cont_p, dtype=int)
+
+    def _pin(self, qk: np.ndarray) -> np.ndarray:
+        qp = self._qpin
+        qp[self._plain_p] = qk[self._plain_k]
+        if self._cont_k.size:
+            a = qk[self._cont_k]
+            qp[self._cont_p] = np.cos(a)
+            qp[self._cont_p + 1] = np.sin(a)
+        return qp
+
+    def jacobian6(self, qk: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World position p ∈ R^3 [m] and twist Jacobian [linear; angular] ∈ R^{6×n_k} at q_k."""
+        J = pin.computeFrameJacobian(self.model, self.data, self._pin(qk), self.fid, _LWA)
+        return self.data.oMf[self.fid].translation.copy(), J[:, self.kinematic_indices]
+
+    def jacobian(self, qk: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World position p ∈ R^3 [m] and position Jacobian J = ∂p/∂q_k ∈ R^{3×n_k} at q_k."""
+        p, J = self.jacobian6(qk)
+        return p, J[:3]
+
+    def position(self, qk: np.ndarray) -> np.ndarray:
+        """World position p(q_k) ∈ R^3 [m]."""
+        pin.framesForwardKinematics(self.model, self.data, self._pin(qk))
+        return self.data.oMf[self.fid].translation.copy()
+
+    def jacobian6_dot(self, qk: np.ndarray, qk_dot: np.ndarray) -> np.ndarray:
+        """J'(q_k, q_k') = Σ_i ∂J/∂q_i q_i' ∈ R^{6×n_k}: the twist Jacobian's time derivative along q_k'.
+
+        With q_k' = e_i it is the partial derivative ∂J/∂q_i (exact, Pinocchio's
+        analytic derivative; no finite difference).
+        """
+        self._v[:] = 0.0
+        self._v[self.kinematic_indices] = qk_dot
+        pin.computeJointJacobiansTimeVariation(self.model, self.data, self._pin(qk), self._v)
+        dJ = pin.getFrameJacobianTimeVariation(self.model, self.data, self.fid, _LWA)
+        return dJ[:, self.kinematic_indices]
+
+    def jacobian_dot(self, qk: np.ndarray, qk_dot: np.ndarray) -> np.ndarray:
+        """Position rows of :meth:`jacobian6_dot`, ∈ R^{3×n_k} [m/s per unit q']."""
+        return self.jacobian6_dot(qk, qk_dot)[:3]
+
+    def jacobian_partials(self, qk: np.ndarray, rows: slice | np.ndarray = slice(0, 3)) -> np.ndarray:
+        """∂J/∂q_i for every kinematic coordinate, shape (n_k, len(rows), n_k)."""
+        out = []
+        e = np.zeros(self.n)
+        for i in range(self.n):
+            e[i] = 1.0
+            out.append(self.jacobian6_dot(qk, e)[rows])
+            e[i] = 0.0
+        return np.array(out)
+
+
+def is_planar(robot, frame: str | None = None, samples: int = 3, tol: float = 1e-12) -> bool:
+    """True when no kinematic coordinate moves the frame vertically (a planar mobile manipulator)."""
+    kin = FrameKinematics(robot, frame)
+    rng = np.random.default_rng(0)
+    for _ in range(samples):
+        q = robot.random_configuration(rng)[kin.kinematic_indices]
+        _, J = kin.jacobian(q)
+        if np.abs(J[2]).max() > tol:
+            return False
+    return True

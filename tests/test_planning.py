@@ -1,0 +1,401 @@
+"""Tests of mm_dyn.planning: the costs β, the ESMV equations (27), plans, Powell's search, the references."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import mm_dyn
+from mm_dyn.planning import (
+    CallableCost,
+    JointLimitDistance,
+    Manipulability,
+    ObstacleDistance,
+    Planner,
+    PlanningModel,
+    Task,
+    TaskSystem,
+    TorqueNorm,
+    transcribe,
+)
+from mm_dyn.planning.esmv import orthonormal_columns
+
+from .conftest import make_robot
+
+EQ53_START = np.array([0.889, 0.389])
+EQ53_V1 = np.array([0.707, 0.707])
+
+
+def planar_q0(robot) -> np.ndarray:
+    from mm_dyn.experiments.planning import initial_configuration
+
+    return initial_configuration(robot)
+
+
+def double_task(robot, force: float, T: float, *, sigma=1.0):
+    """Eq. (53)'s paths over [0, T] and [T, 2T], V2 with ½τᵀτ under f = [0, force] N."""
+    p2 = EQ53_START + EQ53_V1 * T
+    t1 = Task.line(0.0, T, EQ53_START, EQ53_V1, sigma=sigma, name="task 1")
+    t2 = Task.line(T, 2 * T, p2, [1.0, 0.0], sigma=sigma, beta=TorqueNorm(robot), force=[0, force, 0], name="task 2")
+    return [t1, t2]
+
+
+def fd_gradient(fun, q, h=1e-6):
+    g = np.zeros(q.size)
+    for i in range(q.size):
+        e = np.zeros(q.size)
+        e[i] = h
+        g[i] = (fun(q + e) - fun(q - e)) / (2 * h)
+    return g
+
+
+# -- costs ------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("name", ["planar_2dof", "omni_3dof", "tiago"])
+def test_torque_norm_gradient_matches_finite_differences(name, rng):
+    robot = make_robot(name)
+    kin = robot.kinematic_indices
+    for force in ([0.0, 10.0, 0.0], [3.0, -2.0, 5.0], [1.0, 2.0, -3.0, 0.5, -0.4, 0.3]):
+        cost = TorqueNorm(robot, force)
+        q = robot.random_configuration(rng)[kin]
+        val, g = cost.value_and_gradient(q)
+        assert val == pytest.approx(cost.value(q))
+        J = robot.jacobian(_full(robot, q))
+        f = np.asarray(force)
+        ref_tau = J[: f.size][:, kin].T @ f
+        assert np.allclose(cost.torque(q), ref_tau, atol=1e-12)
+        fd = fd_gradient(cost.value, q)
+        assert np.allclose(g, fd, rtol=1e-6, atol=1e-6 * max(1.0, np.abs(fd).max()))
+
+
+def _full(robot, qk):
+    q = np.zeros(robot.n)
+    q[robot.kinematic_indices] = qk
+    return q
+
+
+def test_manipulability_closed_form_and_gradient(rng):
+    robot = make_robot("planar_2dof")
+    cost = Manipulability(robot, weight=2.0)
+    for _ in range(5):
+        q = robot.random_configuration(rng)[robot.kinematic_indices]
+        # planar 2-link arm: sqrt(det(J Jᵀ)) = l1 l2 |sin θ2| with l1 = 0.5 m, l2 = 0.3 m
+        assert cost.measure(q) == pytest.approx(0.5 * 0.3 * abs(np.sin(q[4])), rel=1e-9)
+        val, g = cost.value_and_gradient(q)
+        assert val == pytest.approx(-2.0 * cost.measure(q))
+        assert np.allclose(g, fd_gradient(cost.value, q), atol=1e-7)
+    omni = make_robot("omni_3dof")
+    cost = Manipulability(omni)
+    q = omni.random_configuration(rng)[omni.kinematic_indices]
+    assert np.allclose(cost.gradient(q), fd_gradient(cost.value, q), atol=1e-7)
+
+
+def test_obstacle_and_joint_limit_gradients(rng):
+    robot = make_robot("planar_2dof")
+    for _ in range(5):
+        q = robot.random_configuration(rng)[robot.kinematic_indices]
+        ee = robot.end_effector_position(_full(robot, q))
+        obstacles = [(q[0] + 0.3, q[1] - 0.2, 0.1), (ee[0] - 0.25, ee[1] + 0.1, 0.05)]
+        cost = ObstacleDistance(robot, obstacles, influence=0.6, weight=3.0, frame_radii=[0.1, 0.0])
+        val, g = cost.value_and_gradient(q)
+        assert val > 0
+        assert val == pytest.approx(cost.value(q))
+        assert np.allclose(g, fd_gradient(cost.value, q), atol=1e-6)
+        d = cost.clearances(q)
+        assert d.shape == (2, 2)
+        assert d[0, 0] == pytest.approx(np.hypot(0.3, 0.2) - 0.1 - 0.1)
+    tiago = make_robot("tiago")
+    cost = JointLimitDistance(tiago)
+    q = tiago.random_configuration(rng)[tiago.kinematic_indices]
+    assert np.allclose(cost.gradient(q), fd_gradient(cost.value, q), atol=1e-8)
+    assert cost.value(q) > 0
+    mid = q.copy()
+    mid[cost.select] = cost.middle
+    assert cost.value(mid) == 0.0
+
+
+def test_callable_cost_with_and_without_gradient(rng):
+    fun = lambda q: float(np.sin(q[2]) * q[3] ** 2 + q[0] * q[4])  # noqa: E731
+    grad = lambda q: np.array([q[4], 0.0, np.cos(q[2]) * q[3] ** 2, 2 * np.sin(q[2]) * q[3], q[0]])  # noqa: E731
+    q = rng.normal(size=5)
+    with_grad = CallableCost(fun, grad, weight=2.0)
+    without = CallableCost(fun, weight=2.0)
+    assert np.allclose(with_grad.gradient(q), 2 * grad(q))
+    assert np.allclose(without.gradient(q), 2 * grad(q), atol=1e-7)
+    assert with_grad.value(q) == pytest.approx(2 * fun(q))
+
+
+# -- the planning model and the ESMV equations --------------------------------------------------------
+@pytest.mark.parametrize("name", ["planar_2dof", "tiago"])
+def test_no_slip_rows_jacobian_and_derivatives(name, rng):
+    robot = make_robot(name)
+    q_full = robot.random_configuration(rng)
+    model = PlanningModel(robot, q_full)
+    kin = robot.kinematic_indices
+    rows = np.array([0, 1, 2])
+    for _ in range(3):
+        q_full = robot.random_configuration(rng)
+        q = q_full[kin]
+        G, dG = model.no_slip(q[2])
+        assert np.allclose(G, robot.no_slip_matrix(q_full), atol=1e-14)
+        e = np.zeros(robot.n)
+        e[2] = 1e-6
+        fd = (robot.no_slip_matrix(q_full + e) - robot.no_slip_matrix(q_full - e)) / 2e-6
+        assert np.allclose(dG, fd, atol=1e-9)
+        x, J = model.task_jacobian(q, rows)
+        assert np.allclose(x, robot.end_effector_position(_full(robot, q)), atol=1e-14)
+        assert np.allclose(J, robot.position_jacobian(_full(robot, q))[:, kin], atol=1e-14)
+        v = rng.normal(size=len(kin))
+        Jd = model.task_jacobian_dot(q, v, rows)
+        h = 1e-6
+        fdJ = (model.task_jacobian(q + h * v, rows)[1] - model.task_jacobian(q - h * v, rows)[1]) / (2 * h)
+        assert np.allclose(Jd, fdJ, atol=1e-7)
+
+
+def _independent_h(robot, system, g, s, c, lam, P, t, q, rows):
+    """h = ∇β - Σ q'' + H λ_g - Gᵀ λ_g' with q'' and H by finite differences (not from the planner)."""
+
+    def qdot_at(eps):
+        gg = system.geometry(t + eps, q + eps * s.qdot)
+        return system.velocity(gg, c + eps * s.cdot, P)
+
+    def central(e):
+        return (qdot_at(e) - qdot_at(-e)) / (2 * e)
+
+    e = 3e-4
+    qdd = (4 * central(e / 2) - central(e)) / 3  # Richardson: O(e⁴)
+    kin = robot.kinematic_indices
+    full = lambda qq: _full(robot, qq)  # noqa: E731
+    n = len(q)
+    hstep = 1e-6
+    qd = s.qdot
+    dGqd = np.zeros((robot.no_slip_matrix(full(q)).shape[0], n))
+    for i in range(n):
+        ei = np.zeros(n)
+        ei[i] = hstep
+        dGqd[:, i] = (robot.no_slip_matrix(full(q + ei)) @ qd - robot.no_slip_matrix(full(q - ei)) @ qd) / (2 * hstep)
+    Gdot = (robot.no_slip_matrix(full(q + hstep * qd)) - robot.no_slip_matrix(full(q - hstep * qd))) / (2 * hstep)
+    H = dGqd.T - Gdot.T
+    G = robot.no_slip_matrix(full(q))
+    grad = system.cost.gradient(q) if system.cost.costs else np.zeros(n)
+    h = grad - system.Sigma @ qdd + H @ lam - G.T @ s.lamdot
+    J = robot.position_jacobian(full(q))[np.ix_(rows, kin)]
+    Q = np.linalg.svd(J)[2][len(rows) :]  # orthonormal rows with Q Jᵀ = 0
+    return Q @ h, h
+
+
+@pytest.mark.parametrize("solver", ["kkt", "nullspace"])
+@pytest.mark.parametrize("name", ["planar_2dof", "omni_3dof"])
+def test_esmv_satisfies_premultiplied_euler_lagrange(name, solver, rng):
+    robot = make_robot(name)
+    kin = robot.kinematic_indices
+    rows = (0, 1) if name == "planar_2dof" else (0, 1, 2)
+    n = len(kin)
+    sigma = rng.uniform(0.5, 2.0, size=n)
+    force = [0.0, 10.0, 0.0] if name == "planar_2dof" else [2.0, -3.0, 8.0]
+    m = len(rows)
+    checked = 0
+    while checked < 4:
+        q = robot.random_configuration(rng)[kin]
+        t = rng.uniform(0.0, 2.0)
+        # a path through f(q) at time t, 1 cm off so that the task-error feedback acts too
+        x_t = robot.end_effector_position(_full(robot, q))[list(rows)] + 0.01 * np.array([1.0, -1.0, 1.0][:m])
+
+        def a(tt):
+            return np.array([0.3 * tt, np.sin(tt), 0.1 * tt**2][:m])
+
+        task = Task(
+            0.0,
+            2.0,
+            lambda tt, x_t=x_t, t=t: x_t + a(tt) - a(t),
+            lambda tt: np.array([0.3, np.cos(tt), 0.2 * tt][:m]),
+            lambda tt: np.array([0.0, -np.sin(tt), 0.2][:m]),
+            sigma=sigma,
+            beta=TorqueNorm(robot, force),
+        )
+        system = TaskSystem(PlanningModel(robot, _full(robot, q)), task, rows, gain=5.0, solver=solver)
+        g = system.geometry(t, q)
+        if np.linalg.cond(g.A) > 20:
+            continue
+        P = orthonormal_columns(system.basis(g, rng.normal(size=(n, system.r))))[0]
+        P = P + 0.05 * rng.normal(size=P.shape)  # the basis field N(q) P need not be orthonormal
+        c = 0.5 * rng.normal(size=system.r)
+        lam = rng.normal(size=system.k)
+        s = system.stage(g, c, lam, P)
+        Qh, h = _independent_h(robot, system, g, s, c, lam, P, t, q, list(rows))
+        assert np.abs(Qh).max() < 1e-9, (np.abs(Qh).max(), np.abs(h).max())
+        # and the velocity satisfies both constraints: J q' = x_d' + K_p (x_d - f), G q' = 0
+        assert np.allclose(g.J @ s.qdot, g.vd + 5.0 * (g.xd - g.x), atol=1e-12)
+        assert np.abs(g.G @ s.qdot).max(initial=0.0) < 1e-13
+        checked += 1
+
+
+def test_kkt_and_nullspace_solvers_agree(rng):
+    robot = make_robot("planar_2dof")
+    tasks = double_task(robot, 3.0, 1.0)
+    q0 = planar_q0(robot)
+    a = Planner(robot, tasks, q0, solver="kkt")
+    b = Planner(robot, tasks, q0, solver="nullspace")
+    p = 0.1 * rng.normal(size=a.n_parameters)
+    assert a.cost(p) == pytest.approx(b.cost(p), rel=1e-9)
+
+
+# -- plans --------------------------------------------------------------------------------------------------
+def test_plans_keep_the_path_and_the_no_slip_constraint(rng):
+    robot = make_robot("planar_2dof")
+    planner = Planner(robot, double_task(robot, 10.0, 3.0), planar_q0(robot), segments=(1, 6), rtol=1e-6, atol=1e-6)
+    plans = [planner.evaluate_pseudoinverse(), planner.evaluate()]
+    plans.append(planner.evaluate(0.05 * rng.normal(size=planner.n_parameters)))
+    for plan in plans:
+        assert plan.max_path_error < 1e-6
+        assert plan.max_no_slip_violation < 1e-8
+        assert plan.q.shape == (len(plan.t), robot.n)
+        # the commutation configuration is where task 2 starts, on both paths
+        comm = plan.commutation_configurations[0]
+        assert np.allclose(robot.end_effector_position(comm)[:2], EQ53_START + 3 * EQ53_V1, atol=1e-6)
+        # wheel angles integrate the rolling speeds (trapezoidal check on the samples)
+        w = robot.wheel_indices
+        dt = np.diff(plan.t)
+        integral = np.concatenate(
+            [[0.0], np.cumsum(0.5 * dt[:, None] * (plan.qdot[1:, w] + plan.qdot[:-1, w]), 0)[:, 0]]
+        )
+        assert np.allclose(plan.q[:, w[0]] - plan.q[0, w[0]], integral, atol=2e-4 * max(1.0, np.abs(integral).max()))
+        traj = plan.to_trajectory()
+        assert np.all(np.diff(traj.t) > 0)
+        assert np.abs(traj.constraint_violation()).max() < 1e-8
+    # the initial solution has no self-motion: V_o equals the cost of q' = J_e⁺[x_d'; 0]
+    assert plans[0].total_cost == pytest.approx(375.59, abs=0.05)
+
+
+def test_rk4_and_adaptive_integration_agree(rng):
+    robot = make_robot("planar_2dof")
+    tasks = double_task(robot, 3.0, 1.0)
+    q0 = planar_q0(robot)
+    p = 0.1 * rng.normal(size=6)
+    adaptive = Planner(robot, tasks, q0, rtol=1e-10, atol=1e-10).cost(p)
+    rk4 = Planner(robot, tasks, q0, method="rk4", dt=0.0025).cost(p)
+    assert rk4 == pytest.approx(adaptive, rel=1e-9)
+
+
+def test_powell_beats_the_initial_solution_and_matches_direct_transcription():
+    """Eq. (53)'s double task shortened to 1 s per task, f = [0, 3] N (well conditioned for single shooting)."""
+    robot = make_robot("planar_2dof")
+    planner = Planner(robot, double_task(robot, 3.0, 1.0), planar_q0(robot), rtol=1e-7, atol=1e-7, max_step=0.25)
+    assert planner.suggest_segments() == (1, 1)  # the paper's method: one set of initial values per task
+    result = planner.optimize(maxiter=3, rounds=3, xtol=1e-4, ftol=1e-7, progress=False)
+    reference = transcribe(planner, intervals=20, initial=result.initial_plan)
+    assert reference.success
+    assert reference.path_error < 1e-9 and reference.no_slip_violation < 1e-9
+    assert result.final_cost < result.initial_cost
+    assert result.final_cost < reference.initial_cost
+    rel = (result.final_cost - reference.cost) / reference.cost
+    print(f"Powell {result.final_cost:.5f}, transcription {reference.cost:.5f}: {100 * rel:+.3f} %")
+    assert rel <= 0.02, f"Powell's optimum is {100 * rel:.2f} % above the transcription optimum"
+    assert result.plan.max_path_error < 1e-6 and result.plan.max_no_slip_violation < 1e-8
+
+
+def test_runs_unchanged_on_an_omnidirectional_platform():
+    robot = make_robot("omni_3dof")
+    q0 = robot.neutral()
+    q0[robot.index("joint2")] = 0.6
+    q0[robot.index("joint3")] = -1.0
+    p0 = robot.end_effector_position(q0)
+    tasks = [
+        Task.line(0.0, 1.0, p0, [0.4, 0.2, 0.05], name="line"),
+        Task.line(
+            1.0, 2.0, p0 + np.array([0.4, 0.2, 0.05]), [0.0, 0.3, 0.0], beta=TorqueNorm(robot), force=[0, 0, -20]
+        ),
+    ]
+    planner = Planner(robot, tasks, q0, rtol=1e-7, atol=1e-7)
+    assert planner.model.k == 0 and planner.systems[0].m == 3 and planner.n_parameters == 6
+    result = planner.optimize(maxiter=1, progress=False)
+    assert result.final_cost < result.initial_cost
+    for plan in (result.initial_plan, result.plan):
+        assert plan.max_path_error < 1e-6
+        assert plan.max_no_slip_violation < 1e-8
+
+
+def test_runs_unchanged_on_tiago():
+    robot = make_robot("tiago")
+    q0 = robot.neutral()
+    for j, v in (("arm_1_joint", 0.4), ("arm_2_joint", 0.3), ("arm_4_joint", 1.2), ("torso_lift_joint", 0.15)):
+        q0[robot.index(j)] = v
+    p0 = robot.end_effector_position(q0)
+    task = Task.line(
+        0.0, 1.0, p0, [0.3, 0.1, -0.05], beta=[TorqueNorm(robot), JointLimitDistance(robot)], force=[0, 0, -30]
+    )
+    planner = Planner(robot, [task], q0, rtol=1e-6, atol=1e-6)  # all 49 kinematic coordinates
+    assert planner.model.n == len(robot.kinematic_indices) and planner.model.k == 1
+    plan = planner.evaluate(np.r_[0.05 * np.ones(planner.n_parameters - 1), 0.1])
+    assert plan.max_path_error < 1e-6 and plan.max_no_slip_violation < 1e-8
+    arm = ["torso_lift_joint", *(f"arm_{i}_joint" for i in range(1, 8))]
+    small = Planner(robot, [task], q0, joints=arm, rtol=1e-6, atol=1e-6)
+    assert small.model.n == 11
+    result = small.optimize(maxfev=60, precondition=False, progress=False)
+    assert result.final_cost < result.start_cost
+    assert result.plan.max_path_error < 1e-6 and result.plan.max_no_slip_violation < 1e-8
+    frozen = [robot.index("head_1_joint"), robot.index("hand_index_joint")]
+    assert np.allclose(result.plan.q[:, frozen], q0[frozen])
+
+
+# -- input checks ------------------------------------------------------------------------------------------
+def test_bad_input_raises_mm_dyn_errors():
+    robot = make_robot("planar_2dof")
+    q0 = planar_q0(robot)
+    t1, t2 = double_task(robot, 10.0, 1.0)
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="f\\(q0\\)"):
+        Planner(robot, [t1, t2], robot.neutral())
+    gap = Task.line(1.5, 2.0, [0, 0], [1, 0])
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="starts when the previous ends"):
+        Planner(robot, [t1, gap], q0)
+    jump = Task.line(1.0, 2.0, [9.0, 9.0], [1, 0])
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="starts where task 1 ends"):
+        Planner(robot, [t1, jump], q0)
+    with pytest.raises(mm_dyn.ShapeError):
+        Planner(robot, [Task.line(0, 1, EQ53_START, EQ53_V1, sigma=[1, 2])], q0)
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="rows"):
+        Planner(robot, [Task.line(0, 1, EQ53_START, EQ53_V1, rows=(0, 1, 2))], q0)
+    with pytest.raises(mm_dyn.InvalidArgumentError):
+        Task.line(1.0, 1.0, EQ53_START, EQ53_V1)
+    with pytest.raises(mm_dyn.ShapeError):
+        Task.line(0.0, 1.0, EQ53_START, EQ53_V1, force=[1, 2])
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="force"):
+        Task.line(0.0, 1.0, EQ53_START, EQ53_V1, beta=TorqueNorm(robot))
+    with pytest.raises(mm_dyn.JointNotFoundError):
+        Planner(robot, [t1], q0, joints=["elbow"])
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="method"):
+        Planner(robot, [t1], q0, method="euler")
+    with pytest.raises(mm_dyn.ShapeError):
+        Planner(robot, [t1], q0).cost(np.zeros(2))
+    with pytest.raises(mm_dyn.ShapeError):
+        ObstacleDistance(robot, [(1.0, 2.0)])
+    with pytest.raises(mm_dyn.MmDynError):
+        Planner(robot, [t1], q0).evaluate(np.array([50.0, -80.0, 300.0]))
+
+
+def test_task_derivatives_by_finite_differences():
+    task = Task(0.0, 2.0, lambda t: np.array([np.sin(t), t**3]))
+    for t in (0.3, 1.1, 1.9):
+        x, v, a = task.reference(t)
+        assert np.allclose(x, [np.sin(t), t**3])
+        assert np.allclose(v, [np.cos(t), 3 * t**2], atol=1e-7)
+        assert np.allclose(a, [-np.sin(t), 6 * t], atol=1e-5)
+
+
+def test_reproduction_quick(tmp_path):
+    from mm_dyn.experiments import planning
+
+    metrics = planning.run(tmp_path, quick=True)
+    saved = json.loads((tmp_path / "metrics.json").read_text())
+    assert saved["initial_solution"]["V_o"] == pytest.approx(metrics["initial_solution"]["V_o"])
+    for f in ("fig3_motion.png", "fig4_torque.png"):
+        assert (tmp_path / f).stat().st_size > 10_000
+    assert metrics["optimized"]["V_o"] <= metrics["initial_solution"]["V_o"]
+    assert metrics["initial_solution"]["max_path_error_m"] < 1e-6
+    assert metrics["optimized"]["max_no_slip_violation_m_per_s"] < 1e-8
+    q0 = metrics["q0"]
+    robot = make_robot("planar_2dof")
+    q = np.zeros(robot.n)
+    q[robot.kinematic_indices] = list(q0.values())
+    assert np.allclose(robot.end_effector_position(q)[:2], EQ53_START, atol=1e-12)
