@@ -102,6 +102,17 @@ def format_table(header: Sequence[str], rows: Sequence[Sequence], title: str = "
     return "\n".join(out)
 
 
+def print_claims(claims: Sequence[dict]) -> None:
+    """Print the claims made by :func:`claim` as a table (after a blank line)."""
+    print()
+    print(
+        format_table(
+            ["claim", "ratio", "threshold", "pass"],
+            [[c["claim"], c["ratio"], c["threshold"], c["pass"]] for c in claims],
+        )
+    )
+
+
 def pyplot():
     """matplotlib.pyplot with the non-interactive Agg backend."""
     import matplotlib
@@ -127,6 +138,7 @@ __all__ = [
     "claim",
     "export_animation",
     "format_table",
+    "print_claims",
     "pyplot",
     "rms",
     "torque_metrics",

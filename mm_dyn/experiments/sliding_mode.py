@@ -35,7 +35,17 @@ from controllers import (
 
 from ..robot import load
 from ..simulation import simulate
-from ._report import claim, export_animation, format_table, pyplot, rms, torque_metrics, vmax, write_metrics
+from ._report import (
+    claim,
+    export_animation,
+    format_table,
+    print_claims,
+    pyplot,
+    rms,
+    torque_metrics,
+    vmax,
+    write_metrics,
+)
 
 #: Choices the paper leaves open (written to metrics.json as "settings").
 SETTINGS: dict = {
@@ -322,13 +332,7 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
             f"lambda = {lam:g} 1/s)",
         )
     )
-    print()
-    print(
-        format_table(
-            ["claim", "ratio", "threshold", "pass"],
-            [[c["claim"], c["ratio"], c["threshold"], c["pass"]] for c in claims],
-        )
-    )
+    print_claims(claims)
     return metrics
 
 

@@ -29,7 +29,17 @@ from controllers.two_step import arm_target
 
 from ..robot import load
 from ..simulation import simulate
-from ._report import claim, export_animation, format_table, pyplot, rms, torque_metrics, vmax, write_metrics
+from ._report import (
+    claim,
+    export_animation,
+    format_table,
+    print_claims,
+    pyplot,
+    rms,
+    torque_metrics,
+    vmax,
+    write_metrics,
+)
 
 MODELS: tuple[str, ...] = ("full", "no_coupling", "decoupled")
 
@@ -334,13 +344,7 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
             f"Section 5.3, two-step decoupling on {robot.name} ({t_final:g} s, dt = {dt:g} s)",
         )
     )
-    print()
-    print(
-        format_table(
-            ["claim", "ratio", "threshold", "pass"],
-            [[c["claim"], c["ratio"], c["threshold"], c["pass"]] for c in claims],
-        )
-    )
+    print_claims(claims)
     return metrics
 
 
