@@ -435,10 +435,7 @@ class DynamicsMixin:
         else:
             K = self._NT @ M @ self._N
             b = self._S_body @ tau - self._NT @ h
-        _, mudot, info = dposv(K, b)
-        if info != 0:
-            raise SingularConfigurationError("the reduced inertia K = Fᵀ M F", np.inf)
-        return mu, nu, mudot
+        return mu, nu, _spd_solve(K, b)
 
     def _qdot_vdot(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q', v') of the full model at (q, v, tau): the right-hand side of the simulation."""

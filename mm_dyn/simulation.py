@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._validation import as_positive, as_vector
+from ._validation import as_positive
 from .exceptions import InvalidArgumentError, ShapeError, SimulationError
 
 Controller = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
@@ -222,4 +222,3 @@ def _progress_bar(steps: int, progress: bool | None):
 
 
 __all__ = ["METHODS", "Controller", "Trajectory", "simulate"]
-_ = as_vector  # re-exported helper for controllers that validate their own references
