@@ -518,8 +518,10 @@ $$\big[Q\Sigma Q_e^T \mid QG^T\big]\begin{bmatrix}\dot c\\ \dot\lambda_g\end{bma
 so that a plan is fixed by the free initial values $[c;\ \lambda_g](t_0)$ of each task (three numbers per
 task here: $n - m = 3$), each task starting at the previous task's final (*commutation*) configuration.
 The *initial solution* has zero self-motion; Powell's method searches the initial values that minimise
-$V_o$. The settings (initial configuration, integrator, budgets) are those of `mm_dyn.experiments.planning`;
-this notebook spends a short search budget, `mm-dyn reproduce planning` the full one.
+$V_o$, here started from the arcs fitted through a coarse direct transcription and moving the segment end
+configurations. The settings (initial configuration, integrator, budgets) are those of
+`mm_dyn.experiments.planning`; this notebook spends a short search budget, `mm-dyn reproduce planning`
+the full one.
 """,
     ),
     (
@@ -545,8 +547,14 @@ print("free initial values:", planner.n_parameters)
     (
         PY,
         """
-MAXFEV = 12                                            # plan evaluations of this short search
-result = planner.optimize(maxiter=1, maxfev=MAXFEV)
+from mm_dyn.planning import transcribe
+
+# task 2's Euler-Lagrange flow is stiff (see the README): start from the arcs fitted through a
+# coarse direct transcription and let Powell move the segment end configurations ("nodes")
+coarse = transcribe(planner, intervals=planning.SETTINGS["start"]["intervals_per_task"])
+print(f"coarse transcription: V_o = {coarse.cost:.4f} in {coarse.wall_time:.2f} s")
+MAXFEV = 20                                            # plan evaluations of this short search
+result = planner.optimize(start=coarse, coordinates="nodes", maxiter=1, maxfev=MAXFEV)
 initial, final = result.initial_plan, result.plan
 header = ["", "V_o", "task 1", "task 2", "max path error [m]", "max |A q'| [m/s]"]
 print(f"{header[0]:18s} {header[1]:>9s} {header[2]:>9s} {header[3]:>9s} {header[4]:>19s} {header[5]:>17s}")

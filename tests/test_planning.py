@@ -295,6 +295,136 @@ def test_powell_beats_the_initial_solution_and_matches_direct_transcription():
     assert result.plan.max_path_error < 1e-6 and result.plan.max_no_slip_violation < 1e-8
 
 
+def _stiff_planner(robot, segments=(1, 2)):
+    """Eq. (53)'s paths over 1 s per task with f = [0, 10] N, task 2 shot in segments."""
+    return Planner(robot, double_task(robot, 10.0, 1.0), planar_q0(robot), segments=segments, rtol=1e-8, atol=1e-8)
+
+
+def _segment_ends(planner, params):
+    """End configuration of every segment, chaining plain segment integrations (no search machinery)."""
+    q = planner.q0[planner.model.kin.kinematic_indices][planner.model.planned].copy()
+    ends, o = [], 0
+    for j, (_, s, _, _) in enumerate(planner.segment_list):
+        x = params[o : o + s.r + s.k]
+        o += s.r + s.k
+        q = planner.run_segment(j, q, x[: s.r], x[s.r :]).q_final
+        ends.append(q)
+    return ends
+
+
+def test_node_coordinates_move_the_segment_ends_and_decouple_the_segments(rng):
+    from mm_dyn.planning.shooting import NodeCoordinates
+
+    robot = make_robot("planar_2dof")
+    planner = _stiff_planner(robot)
+    pbar = 0.05 * rng.normal(size=planner.n_parameters)
+    lin = NodeCoordinates.linearize(planner, pbar)
+    ends_ref = _segment_ends(planner, pbar)
+    assert lin.reference_cost == pytest.approx(planner.cost(pbar), rel=1e-12)
+    # w = 0 gives back the reference initial values
+    _, _, used = planner._integrate(np.zeros(lin.size), record=False, coordinates=lin)
+    assert np.allclose(used, pbar, atol=1e-14)
+    # a small w moves each segment end by w in its null(J) basis, whatever came before: to first
+    # order, so the error falls like |w|² (ten times smaller for a ten times smaller w)
+    direction = rng.normal(size=lin.size)
+    errors = []
+    for scale in (1e-3, 1e-4):
+        w = scale * direction
+        _, _, used = planner._integrate(w, record=False, coordinates=lin)
+        ends = _segment_ends(planner, used)
+        o, err = 0, 0.0
+        for E, e_ref, e in zip(lin.end_basis, ends_ref, ends, strict=True):
+            d = E.shape[1]
+            err = max(err, np.linalg.norm(E.T @ (e - e_ref) - w[o : o + d]) / np.linalg.norm(w[o : o + d]))
+            o += d
+        errors.append(err)
+    assert errors[1] < 1e-2
+    assert 0.03 < errors[1] / errors[0] < 0.3, errors
+    # moving only the first node leaves the next one in place (to first order) ...
+    w = np.zeros(lin.size)
+    w[:3] = 1e-4 * rng.normal(size=3)
+    _, _, used = planner._integrate(w, record=False, coordinates=lin)
+    moved_next = np.linalg.norm(lin.end_basis[1].T @ (_segment_ends(planner, used)[1] - ends_ref[1]))
+    # ... while the same first-segment change with raw initial values drags it along
+    raw = pbar.copy()
+    raw[:3] = used[:3]
+    dragged = np.linalg.norm(lin.end_basis[1].T @ (_segment_ends(planner, raw)[1] - ends_ref[1]))
+    assert moved_next < 0.05 * np.linalg.norm(w[:3]) and moved_next < 0.05 * dragged, (moved_next, dragged)
+
+
+def test_fit_recovers_the_initial_values_of_a_plan(rng):
+    from mm_dyn.planning.shooting import LocalPlan, fit_initial_values
+
+    robot = make_robot("planar_2dof")
+    planner = _stiff_planner(robot)
+    p_true = 0.1 * rng.normal(size=planner.n_parameters)
+    plan = planner.evaluate(p_true)
+    kin = np.asarray(robot.kinematic_indices)[planner.model.planned]
+    keep = np.ones(len(plan.t), dtype=bool)
+    keep[:-1] = np.diff(plan.t) > 0
+    fit = fit_initial_values(planner, LocalPlan(plan.t[keep], plan.q[keep][:, kin], plan.total_cost))
+    assert fit.residuals.max() < 1e-8
+    assert np.allclose(fit.params, p_true, atol=1e-5), np.abs(fit.params - p_true).max()
+    assert fit.cost == pytest.approx(plan.total_cost, rel=1e-6)
+    # Planner.starting_values accepts the Plan itself (full coordinates, duplicated commutation samples)
+    x, info = planner.starting_values(plan)
+    assert np.allclose(x, p_true, atol=1e-5) and max(info["fit_residuals"]) < 1e-8
+
+
+def test_gradient_projection_keeps_the_path_and_descends_beta():
+    from mm_dyn.planning.shooting import best_gradient_projection, gradient_projection
+
+    robot = make_robot("planar_2dof")
+    planner = Planner(robot, double_task(robot, 10.0, 3.0), planar_q0(robot), segments=(1, 6), rtol=1e-8, atol=1e-8)
+    zero = gradient_projection(planner, 0.0)
+    # k = 0 is the zero-self-motion initial solution, integrated by another integrator (RK4 here)
+    assert zero.cost == pytest.approx(planner.evaluate_pseudoinverse().total_cost, rel=1e-4)
+    lp = gradient_projection(planner, 0.5)
+    full = np.tile(planner.q0, (len(lp.t), 1))
+    full[:, np.asarray(robot.kinematic_indices)[planner.model.planned]] = lp.q
+    for t, q in zip(lp.t, full, strict=True):  # a starting guess on RK4 steps of 20 ms: the path to 1e-5 m
+        task = next(s.task for s in planner.systems if s.task.t0 <= t <= s.task.tf)
+        assert np.linalg.norm(robot.end_effector_position(q)[:2] - task.reference(t)[0]) < 1e-5
+    # the platform rolls without lateral slip: G(q) q' on central differences of the samples is O(dt²)
+    kin = np.asarray(robot.kinematic_indices)
+    cols = kin[planner.model.planned]
+
+    def slip(dt: float) -> float:
+        path = gradient_projection(planner, 0.5, dt=dt)
+        t, Q = path.t, np.tile(planner.q0, (len(path.t), 1))
+        Q[:, cols] = path.q
+        v = (Q[2:] - Q[:-2]) / (t[2:] - t[:-2])[:, None]
+        inner = np.abs(t[1:-1] - planner.tasks[0].tf) > 1e-9  # q' jumps where the tasks hand over
+        return max(
+            np.abs(robot.no_slip_matrix(q) @ vv[kin]).max() for q, vv in zip(Q[1:-1][inner], v[inner], strict=True)
+        )
+
+    coarse, fine = slip(0.02), slip(0.01)
+    assert fine < 1e-3 and 2.5 < coarse / fine < 6.0, (coarse, fine)
+    beta = planner.systems[1].cost
+    assert beta.value(full[-1, kin]) < beta.value(planner.evaluate_pseudoinverse().q[-1, kin])
+    best = best_gradient_projection(planner, (0.0, 0.5))
+    assert best.gain == 0.5 and best.cost < zero.cost
+
+
+def test_eq53_search_is_within_two_percent_of_direct_transcription():
+    """Section 5.1: Powell in node coordinates from a coarse transcription vs the fine transcription."""
+    from mm_dyn.experiments.planning import AGREEMENT, SETTINGS, make_planner
+
+    planner = make_planner()
+    assert planner.segments == (1, 6)
+    initial = planner.evaluate_pseudoinverse()
+    reference = transcribe(planner, intervals=SETTINGS["transcription"]["intervals_per_task"], initial=initial)
+    coarse = transcribe(planner, intervals=SETTINGS["start"]["intervals_per_task"], initial=initial)
+    result = planner.optimize(start=coarse, progress=False, **SETTINGS["powell"])
+    rel = (result.final_cost - reference.cost) / reference.cost
+    print(f"Powell {result.final_cost:.4f} vs transcription {reference.cost:.4f}: {100 * rel:+.3f} %")
+    assert result.final_cost < initial.total_cost
+    assert rel <= AGREEMENT
+    assert result.final_cost <= result.start_cost + 1e-9
+    assert result.plan.max_path_error < 1e-6 and result.plan.max_no_slip_violation < 1e-8
+
+
 def test_runs_unchanged_on_an_omnidirectional_platform():
     robot = make_robot("omni_3dof")
     q0 = robot.neutral()
@@ -372,6 +502,19 @@ def test_bad_input_raises_mm_dyn_errors():
         ObstacleDistance(robot, [(1.0, 2.0)])
     with pytest.raises(mm_dyn.MmDynError):
         Planner(robot, [t1], q0).evaluate(np.array([50.0, -80.0, 300.0]))
+    from mm_dyn.planning import LocalPlan, gradient_projection
+
+    one = Planner(robot, [t1], q0)
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="nodes"):
+        one.optimize(coordinates="joints", progress=False)
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="gradient-projection"):
+        one.starting_values("transcription")
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="gradient-projection"):
+        one.starting_values(object())
+    with pytest.raises(mm_dyn.ShapeError):
+        one.starting_values(LocalPlan(np.array([0.0, 1.0]), np.zeros((2, 4)), 0.0))
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="gain"):
+        gradient_projection(one, -1.0)
 
 
 def test_task_derivatives_by_finite_differences():

@@ -37,14 +37,19 @@ SETTINGS: dict = {
     "mu": [1.0, 1.0],
     "feedback_gain_per_s": 5.0,
     "integrator": "dopri5",
-    "rtol": 1e-6,
-    "atol": 1e-6,
+    "rtol": 1e-7,
+    "atol": 1e-7,
     "max_step_s": 0.5,
     "sample_step_s": 0.02,
     "max_growth_per_segment": 3.0,
-    "powell": {"maxiter": 6, "maxfev": 1500, "rounds": 2, "precondition": True, "xtol": 1e-4, "ftol": 1e-8},
+    # the search: Powell in node coordinates, started from the arcs fitted through a coarse
+    # direct transcription (the hybrid direct -> indirect start of trajectory optimisation)
+    "start": {"kind": "coarse transcription", "intervals_per_task": 8, "method": "SLSQP"},
+    "powell": {"coordinates": "nodes", "rounds": 1, "maxiter": 1, "xtol": 1e-2, "ftol": 1e-6},
+    # the same search from a start that uses no transcription: the gradient-projection plan
+    "generic_start": {"start": "gradient-projection", "rounds": 2, "maxiter": 2, "xtol": 1e-3, "ftol": 1e-6},
     "transcription": {"intervals_per_task": 30, "method": "SLSQP"},
-    "quick": {"powell_maxfev": 40, "transcription_intervals_per_task": 8},
+    "quick": {"powell_maxfev": 40, "transcription_intervals_per_task": 8, "generic_rounds": 1, "generic_maxfev": 30},
 }
 
 #: Largest relative excess of the planner's optimum over the transcription optimum that counts as agreement.
@@ -195,6 +200,14 @@ def _figure_torque(
     return path
 
 
+def _verdict(rel: float) -> str:
+    if rel < 0:
+        return f"lower than the transcription optimum (by {-100 * rel:.2f} %)"
+    if rel <= AGREEMENT:
+        return f"within {100 * AGREEMENT:.0f} % of the transcription optimum (+{100 * rel:.2f} %)"
+    return f"ABOVE the transcription optimum by {100 * rel:.2f} % (more than {100 * AGREEMENT:.0f} %)"
+
+
 def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
     """Plan the double task, write ``metrics.json``, ``fig3_motion.png``, ``fig4_torque.png`` (and an HTML animation).
 
@@ -214,39 +227,52 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
     robot = load(SETTINGS["robot"])
     planner = make_planner(robot)
     rho = planner.growth_rates()
-    powell = dict(SETTINGS["powell"])
-    if quick:
-        powell.update(maxfev=SETTINGS["quick"]["powell_maxfev"], maxiter=1, rounds=1, precondition=False)
-    result = planner.optimize(
-        maxiter=powell["maxiter"],
-        maxfev=powell["maxfev"],
-        rounds=powell["rounds"],
-        precondition=powell["precondition"],
-        xtol=powell["xtol"],
-        ftol=powell["ftol"],
-    )
-    initial, final = result.initial_plan, result.plan
+    initial = planner.evaluate_pseudoinverse()
     intervals = (
         SETTINGS["quick"]["transcription_intervals_per_task"]
         if quick
         else SETTINGS["transcription"]["intervals_per_task"]
     )
+    # the independent reference: direct transcription from the initial solution
     tr = transcribe(planner, intervals=intervals, method=SETTINGS["transcription"]["method"], initial=initial)
-    # Diagnostic: the transcription started from the optimised plan (is Powell's plan near a local optimum?)
-    tr_local = (
-        None
-        if quick
-        else transcribe(planner, intervals=intervals, method=SETTINGS["transcription"]["method"], initial=final)
-    )
+    # the search (its start: a separate, coarse transcription, also from the initial solution)
+    t_search = time.perf_counter()
+    st = SETTINGS["start"]
+    coarse = transcribe(planner, intervals=st["intervals_per_task"], method=st["method"], initial=initial)
+    powell = dict(SETTINGS["powell"])
+    if quick:
+        powell["maxfev"] = SETTINGS["quick"]["powell_maxfev"]
+    result = planner.optimize(start=coarse, progress=False, **powell)
+    search_wall = time.perf_counter() - t_search
+    final = result.plan
+    # the same search from the gradient-projection start (no transcription anywhere)
+    gen = dict(SETTINGS["generic_start"])
+    if quick:
+        gen.update(rounds=SETTINGS["quick"]["generic_rounds"], maxfev=SETTINGS["quick"]["generic_maxfev"])
+    generic = planner.optimize(coordinates=SETTINGS["powell"]["coordinates"], progress=False, **gen)
     rel = (final.total_cost - tr.cost) / tr.cost
-    if rel < 0:
-        verdict = f"lower than the transcription optimum (by {-100 * rel:.2f} %)"
-    elif rel <= AGREEMENT:
-        verdict = f"within {100 * AGREEMENT:.0f} % of the transcription optimum (+{100 * rel:.2f} %)"
-    else:
-        verdict = f"ABOVE the transcription optimum by {100 * rel:.2f} % (more than {100 * AGREEMENT:.0f} %)"
+    verdict = _verdict(rel)
+    rel_generic = (generic.plan.total_cost - tr.cost) / tr.cost
     names = [robot.coordinate_names[i] for i in robot.kinematic_indices]
     q0 = planner.q0[robot.kinematic_indices]
+
+    def search_metrics(res, wall: float) -> dict:
+        return {
+            **_plan_metrics(robot, res.plan),
+            "largest_velocity_jump_inside_a_task": res.plan.largest_velocity_jump,
+            "start": res.info.get("start"),
+            "start_cost": res.start_cost,
+            "fit_residuals": res.info.get("fit_residuals"),
+            "powell_coordinates": res.info.get("coordinates"),
+            "powell_evaluations": res.evaluations,
+            "powell_iterations": res.iterations,
+            "powell_rounds": res.info.get("rounds"),
+            "powell_failed_evaluations": res.failed_evaluations,
+            "powell_message": res.message,
+            "search_wall_time_s": wall,
+            "parameters": res.parameters.tolist(),
+        }
+
     metrics = {
         "experiment": "planning",
         "quick": quick,
@@ -258,14 +284,19 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
             **_plan_metrics(robot, initial),
         },
         "optimized": {
-            **_plan_metrics(robot, final),
-            "powell_evaluations": result.evaluations,
-            "powell_iterations": result.iterations,
-            "powell_wall_time_s": result.wall_time,
-            "powell_failed_evaluations": result.failed_evaluations,
-            "powell_message": result.message,
-            "start_cost": result.start_cost,
-            "parameters": result.parameters.tolist(),
+            "description": (
+                "Powell over the shooting segments' initial values (node coordinates), started from the arcs "
+                f"fitted through a coarse transcription ({st['intervals_per_task']} intervals per task)"
+            ),
+            **search_metrics(result, search_wall),
+            "coarse_transcription_V_o": coarse.cost,
+            "coarse_transcription_wall_time_s": coarse.wall_time,
+        },
+        "optimized_generic_start": {
+            "description": "the same search started from the gradient-projection plan (no transcription)",
+            **search_metrics(generic, generic.wall_time),
+            "minus_transcription_relative": rel_generic,
+            "verdict": _verdict(rel_generic),
         },
         "transcription": {
             "V_o": tr.cost,
@@ -273,6 +304,7 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
             "initial_cost": tr.initial_cost,
             "intervals_per_task": list(tr.intervals),
             "method": SETTINGS["transcription"]["method"],
+            "started_from": "the initial solution",
             "success": tr.success,
             "message": tr.message,
             "iterations": tr.iterations,
@@ -283,14 +315,6 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
                 zip(names, tr.q[intervals[0] if isinstance(intervals, tuple) else intervals].tolist(), strict=True)
             ),
         },
-        "transcription_from_optimized_plan": None
-        if tr_local is None
-        else {
-            "V_o": tr_local.cost,
-            "task_costs": tr_local.task_costs.tolist(),
-            "success": tr_local.success,
-            "note": "the same transcription started from the optimised plan instead of the initial solution",
-        },
         "comparison": {
             "optimized_minus_transcription_relative": rel,
             "agreement_threshold": AGREEMENT,
@@ -299,7 +323,10 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
         },
     }
     tasks = planner.tasks
-    note = f"optimised V_o = {final.total_cost:.2f}: {verdict} ({tr.cost:.2f})"
+    note = (
+        f"optimised V_o = {final.total_cost:.2f}: {verdict} ({tr.cost:.2f}); "
+        f"from the gradient-projection start: {generic.plan.total_cost:.2f} ({100 * rel_generic:+.1f} %)"
+    )
     f3 = _figure_motion(
         robot, [initial, final], ["initial solution", "optimised (Powell)"], out_dir / "fig3_motion.png", tasks, note
     )
@@ -307,6 +334,7 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
     curves = [
         ("initial solution", initial.t, _torque_norm(robot, initial, force)),
         ("optimised (Powell)", final.t, _torque_norm(robot, final, force)),
+        ("Powell from the gradient-projection start", generic.plan.t, _torque_norm(robot, generic.plan, force)),
     ]
     from ..planning import TorqueNorm
 
@@ -324,7 +352,11 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
     metrics["wall_time_s"] = time.perf_counter() - start
     write_metrics(out_dir, metrics)
     rows = []
-    for label, m in (("initial solution", metrics["initial_solution"]), ("optimised", metrics["optimized"])):
+    for label, m in (
+        ("initial solution", metrics["initial_solution"]),
+        ("optimised", metrics["optimized"]),
+        ("optimised, generic start", metrics["optimized_generic_start"]),
+    ):
         rows.append(
             [
                 label,
@@ -347,8 +379,13 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
     print("q0: " + ", ".join(f"{k} = {v:.4f}" for k, v in metrics["q0"].items()))
     print("commutation configuration (optimised): " + ", ".join(f"{k} = {v:.4f}" for k, v in comm.items()))
     print(
-        f"segments {list(planner.segments)}, Powell: {result.evaluations} plan evaluations, "
-        f"{result.iterations} iterations, {result.wall_time:.1f} s; optimised V_o is {verdict}"
+        f"segments {list(planner.segments)}; search {search_wall:.1f} s (coarse transcription "
+        f"{coarse.wall_time:.1f} s, V_o {coarse.cost:.4f}; Powell {result.evaluations} plan evaluations); "
+        f"optimised V_o is {verdict}"
+    )
+    print(
+        f"from the gradient-projection start: V_o {generic.start_cost:.4f} -> {generic.plan.total_cost:.4f} "
+        f"in {generic.wall_time:.1f} s ({generic.evaluations} evaluations): {_verdict(rel_generic)}"
     )
     return metrics
 

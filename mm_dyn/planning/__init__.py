@@ -3,10 +3,11 @@
 A plan is a sequence of end-effector :class:`Task` s. The :class:`Planner`
 integrates the self-motion equations (23) and (27) on the kinematic coordinates
 (platform pose and arm joints) under the platform's no-slip constraint, task after
-task, for given initial values [c; λ_g] of each task, and
-:meth:`Planner.optimize` searches those values with Powell's method.
-:func:`transcribe` solves the same problem by direct transcription, as an
-independent reference::
+task, for given initial values [c; λ_g] of each task (or shooting segment), and
+:meth:`Planner.optimize` searches those values with Powell's method, in the
+well-conditioned node coordinates of :mod:`mm_dyn.planning.shooting` and from a
+starting motion of your choice. :func:`transcribe` solves the same problem by
+direct transcription, as an independent reference (and, coarse, as a start)::
 
     import mm_dyn
     from mm_dyn.planning import Planner, Task, TorqueNorm
@@ -15,21 +16,34 @@ independent reference::
     t1 = Task.line(0.0, 3.0, [0.889, 0.389], [0.707, 0.707])
     t2 = Task.line(3.0, 6.0, [3.01, 2.51], [1.0, 0.0], beta=TorqueNorm(robot), force=[0, 10, 0])
     planner = Planner(robot, [t1, t2], q0)          # q0 with f(q0) = (0.889, 0.389)
-    result = planner.optimize()
+    result = planner.optimize()                     # the paper's: zero initial values
+    coarse = transcribe(planner, intervals=8)       # a stiff β: start from a coarse direct solution
+    result = planner.optimize(start=coarse, coordinates="nodes")
     result.plan.to_trajectory()                     # full q(t), wheels reconstructed
 """
 
 from .costs import CallableCost, Cost, JointLimitDistance, Manipulability, ObstacleDistance, SumCost, TorqueNorm
 from .esmv import PlanningModel, TaskRun, TaskSystem, integrate_task, integrate_task_adaptive
 from .planner import Plan, Planner, PlanningResult
+from .shooting import (
+    FitResult,
+    LocalPlan,
+    NodeCoordinates,
+    best_gradient_projection,
+    fit_initial_values,
+    gradient_projection,
+)
 from .task import Task
 from .transcription import TranscriptionResult, transcribe
 
 __all__ = [
     "CallableCost",
     "Cost",
+    "FitResult",
     "JointLimitDistance",
+    "LocalPlan",
     "Manipulability",
+    "NodeCoordinates",
     "ObstacleDistance",
     "Plan",
     "Planner",
@@ -41,6 +55,9 @@ __all__ = [
     "TaskSystem",
     "TorqueNorm",
     "TranscriptionResult",
+    "best_gradient_projection",
+    "fit_initial_values",
+    "gradient_projection",
     "integrate_task",
     "integrate_task_adaptive",
     "transcribe",

@@ -13,7 +13,13 @@ self-motion throughout, q' = J_e⁺ [x_d'; 0] (:meth:`Planner.evaluate_pseudoinv
 When β is stiff against Σ (large static forces), the Euler-Lagrange flow grows
 like exp(ρ t) along the self-motions and one set of initial values per task is
 hopeless to shoot with: ``segments`` cuts each task into sub-tasks with their own
-free initial values (:meth:`Planner.suggest_segments` picks them from ρ).
+free initial values (:meth:`Planner.suggest_segments` picks them from ρ). Powell
+then moves the segment end configurations rather than the raw initial values
+(:class:`~mm_dyn.planning.shooting.NodeCoordinates`), and starts from the arcs
+fitted through a motion: the gradient-projection plan by default, or any plan,
+such as a coarse direct transcription (:func:`~mm_dyn.planning.transcribe`).
+The search converges locally: on the stiff problem of Section 5.1 the start
+decides how close to the optimum it gets in a given budget.
 """
 
 from __future__ import annotations
@@ -35,6 +41,11 @@ from .task import Task
 
 #: Integrators of the planner.
 INTEGRATORS: tuple[str, ...] = ("dopri5", "rk4")
+
+#: Coordinates in which :meth:`Planner.optimize` lets Powell move.
+SEARCH_COORDINATES: tuple[str, ...] = ("nodes", "initial-values")
+
+_START_OPTIONS = "'zero', 'gradient-projection' or a motion (a Plan, a LocalPlan, an object with t and q)"
 
 #: Largest |f(q0) - x_d(t0)| [m] (and jump of x_d between tasks) the planner accepts.
 START_TOLERANCE = 1e-6
@@ -101,6 +112,21 @@ class Plan:
         return float(self.no_slip_violation.max()) if self.no_slip_violation.size else 0.0
 
     @property
+    def largest_velocity_jump(self) -> float:
+        """Largest ‖Δq'‖ of the kinematic coordinates at a cut between shooting segments of one task [m/s, rad/s].
+
+        At an optimum of V_o the velocity is continuous inside a task (Weierstrass-Erdmann),
+        so this measures how far a segmented plan is from one Euler-Lagrange arc per task;
+        0 with one segment per task. Jumps where one task hands over to the next are not counted.
+        """
+        cut = np.flatnonzero((np.diff(self.t) == 0) & (np.diff(self.task_index) == 0))
+        if cut.size == 0:
+            return 0.0
+        kin = np.asarray(self.robot.kinematic_indices)
+        d = self.qdot[cut + 1][:, kin] - self.qdot[cut][:, kin]
+        return float(np.linalg.norm(d, axis=1).max())
+
+    @property
     def q_kinematic(self) -> np.ndarray:
         """Kinematic coordinates q[:, robot.kinematic_indices], shape (N, n_k)."""
         return self.q[:, self.robot.kinematic_indices]
@@ -135,8 +161,8 @@ class PlanningResult:
     Attributes:
         initial_cost: V_o of the initial solution: zero self-motion throughout
             (:meth:`Planner.evaluate_pseudoinverse`).
-        start_cost: V_o of the plan at the starting parameters of the search (zero
-            initial values by default: zero self-motion at each task's start).
+        start_cost: V_o of the plan at the starting initial values of the search (see
+            :meth:`Planner.starting_values`).
         final_cost: V_o of the optimised plan.
         evaluations: Plan evaluations spent by the search.
         iterations: Powell iterations.
@@ -149,6 +175,8 @@ class PlanningResult:
         success: SciPy's flag.
         message: SciPy's message.
         failed_evaluations: Evaluations that hit a singular configuration or diverged (given ``penalty``).
+        info: How the search started (``start``, the fit residuals of the starting arcs)
+            and each round's coordinates, conditioning, costs and evaluations.
     """
 
     initial_cost: float
@@ -165,6 +193,7 @@ class PlanningResult:
     success: bool
     message: str
     failed_evaluations: int = 0
+    info: dict = field(default_factory=dict)
 
     @property
     def improvement(self) -> float:
@@ -404,71 +433,126 @@ class Planner:
         return out
 
     # -- evaluation -----------------------------------------------------------------------------
+    def segment_basis(self, j: int, q: np.ndarray) -> np.ndarray:
+        """Orthonormal basis P (n×r) in which segment j's free self-motion vector c is expressed, at start q.
+
+        Segment 0 uses the plan's first basis P0; a later segment uses N(q) P0
+        orthonormalised, which depends on its start configuration alone (continuously),
+        not on how the previous segment was integrated.
+        """
+        if j == 0:
+            return self.P0
+        _, s, t0, _ = self.segment_list[j]
+        if self.P0.shape[1] == s.r:
+            P, _ = orthonormal_columns(s.basis(s.geometry(t0, q), self.P0))
+            return P
+        return self._basis_from_coordinates(s, q)
+
+    def run_segment(
+        self,
+        j: int,
+        q: np.ndarray,
+        c0: np.ndarray,
+        lam0: np.ndarray,
+        *,
+        record: bool = False,
+        wheels: np.ndarray | None = None,
+        euler_lagrange: bool = True,
+        cost_limit: float = math.inf,
+    ) -> TaskRun:
+        """Integrate shooting segment j (see :attr:`segment_list`) from configuration q and initial values [c; λ_g].
+
+        Args:
+            j: Segment index.
+            q: Start configuration (n,) (planned coordinates).
+            c0, lam0: Initial self-motion vector (r,) in :meth:`segment_basis` and λ_g (k,).
+            record: Keep the samples.
+            wheels: Initial wheel angles [rad] (recorded plans).
+            euler_lagrange: ``False``: hold c and λ_g (the zero-self-motion motion for c = 0).
+            cost_limit: Give up once the segment's cost exceeds it (``"dopri5"``).
+        """
+        _, s, t0, tf = self.segment_list[j]
+        P = self.segment_basis(j, q)
+        if self.method == "rk4":
+            return integrate_task(
+                s, q, c0, lam0, P, self.dt, t0=t0, tf=tf, record=record, wheels0=wheels, euler_lagrange=euler_lagrange
+            )
+        return integrate_task_adaptive(
+            s,
+            q,
+            c0,
+            lam0,
+            P,
+            rtol=self.rtol,
+            atol=self.atol,
+            max_step=min(self.dt, self.max_step) if record else self.max_step,
+            t0=t0,
+            tf=tf,
+            record=record,
+            wheels0=wheels,
+            euler_lagrange=euler_lagrange,
+            cost_limit=cost_limit,
+        )
+
     def _integrate(
-        self, params, record: bool, euler_lagrange: bool = True, cost_limit: float = math.inf
-    ) -> tuple[list[TaskRun], float]:
-        """Integrate every segment; without recording, reuse the unchanged leading segments of the last call."""
+        self,
+        params,
+        record: bool,
+        euler_lagrange: bool = True,
+        cost_limit: float = math.inf,
+        coordinates=None,
+    ) -> tuple[list[TaskRun], float, np.ndarray]:
+        """Integrate every segment; without recording, reuse the unchanged leading segments of the last call.
+
+        With ``coordinates`` (a :class:`~mm_dyn.planning.shooting.NodeCoordinates`),
+        ``params`` are its search variables and each segment's initial values are
+        computed from them and the segment's actual start configuration.
+
+        Returns:
+            The segment runs, the wall time [s] and the initial values [c_1; λ_g,1; ...] used.
+        """
         start = time.perf_counter()
-        pieces = self.split(params)
+        p = as_vector("params", params, self.n_parameters, hint="[c_1; λ_g,1; c_2; λ_g,2; ...]")
+        offsets = np.cumsum((0, *self.parameter_sizes))
+        pieces = [p[offsets[j] : offsets[j + 1]] for j in range(len(self.segment_list))]
         q = self.q0[self.model.kin.kinematic_indices][self.model.planned].copy()
-        P = self.P0
         wheels = self.q0[self.robot.wheel_indices].copy()
         runs: list[TaskRun] = []
+        used: list[np.ndarray] = []
         first = 0
-        spent = 0.0
         cache = self._cache if (not record and euler_lagrange) else None
-        if cache is not None:
-            while first < len(pieces) and all(
-                np.array_equal(a, b) for a, b in zip(pieces[first], cache["pieces"][first], strict=True)
-            ):
+        if cache is not None and cache["coordinates"] is coordinates:
+            while first < len(pieces) and np.array_equal(pieces[first], cache["pieces"][first]):
                 first += 1
             first = min(first, len(pieces) - 1)
             runs = list(cache["runs"][:first])
+            used = list(cache["used"][:first])
             if first > 0:
-                q, P = runs[-1].q_final, runs[-1].P_final
+                q = runs[-1].q_final
         spent = float(sum(run.cost for run in runs))
         for j in range(first, len(pieces)):
-            _, s, t0, tf = self.segment_list[j]
-            c0, l0 = pieces[j]
-            if j > 0:
-                # The basis of a segment's free c: N(q) P0 orthonormalised, P0 the plan's first
-                # basis. It depends on the start configuration alone (continuously), not on how
-                # the previous segment was integrated.
-                g = s.geometry(t0, q)
-                if self.P0.shape[1] == s.r:
-                    P, _ = orthonormal_columns(s.basis(g, self.P0))
-                else:
-                    P = self._basis_from_coordinates(s, q)
-            if self.method == "rk4":
-                run = integrate_task(
-                    s, q, c0, l0, P, self.dt, t0=t0, tf=tf, record=record, wheels0=wheels, euler_lagrange=euler_lagrange
-                )
-            else:
-                run = integrate_task_adaptive(
-                    s,
-                    q,
-                    c0,
-                    l0,
-                    P,
-                    rtol=self.rtol,
-                    atol=self.atol,
-                    max_step=min(self.dt, self.max_step) if record else self.max_step,
-                    t0=t0,
-                    tf=tf,
-                    record=record,
-                    wheels0=wheels,
-                    euler_lagrange=euler_lagrange,
-                    cost_limit=cost_limit - spent,
-                )
+            s = self.segment_list[j][1]
+            x = pieces[j] if coordinates is None else coordinates.initial_values(j, pieces[j], q)
+            run = self.run_segment(
+                j,
+                q,
+                x[: s.r],
+                x[s.r :],
+                record=record,
+                wheels=wheels,
+                euler_lagrange=euler_lagrange,
+                cost_limit=cost_limit - spent,
+            )
             spent += run.cost
             runs.append(run)
-            q, P = run.q_final, run.P_final
+            used.append(np.array(x, dtype=float))
+            q = run.q_final
             if record and len(run.wheels):
                 wheels = run.wheels[-1]
         if not record and euler_lagrange:
-            self._cache = {"pieces": [(a.copy(), b.copy()) for a, b in pieces], "runs": runs}
+            self._cache = {"pieces": [a.copy() for a in pieces], "runs": runs, "used": used, "coordinates": coordinates}
         self.evaluations += 1
-        return runs, time.perf_counter() - start
+        return runs, time.perf_counter() - start, np.concatenate(used) if used else np.zeros(0)
 
     def cost(self, params=None, *, limit: float = math.inf) -> float:
         """V_o (16) of the plan with initial values ``params`` (default: zeros).
@@ -479,19 +563,19 @@ class Planner:
         """
         params = self.initial_parameters() if params is None else params
         with np.errstate(over="ignore", invalid="ignore"):  # a diverging plan is detected and raised below
-            runs, _ = self._integrate(params, record=False, cost_limit=limit)
+            runs, _, _ = self._integrate(params, record=False, cost_limit=limit)
         return float(sum(r.cost for r in runs))
 
     def evaluate(self, params=None) -> Plan:
         """The full :class:`Plan` for initial values ``params`` (default: zeros), integrating (23) and (27)."""
         params = self.initial_parameters() if params is None else np.asarray(params, dtype=float)
-        runs, wall = self._integrate(params, record=True)
+        runs, wall, _ = self._integrate(params, record=True)
         return self._plan(runs, wall, params, "euler-lagrange")
 
     def evaluate_pseudoinverse(self) -> Plan:
         """The initial solution: zero self-motion throughout, q' = J_e⁺ [x_d' + K_p (x_d - f); 0] (c ≡ 0, λ_g ≡ 0)."""
         params = self.initial_parameters()
-        runs, wall = self._integrate(params, record=True, euler_lagrange=False)
+        runs, wall, _ = self._integrate(params, record=True, euler_lagrange=False)
         return self._plan(runs, wall, params, "zero self-motion")
 
     def _plan(self, runs: list[TaskRun], wall: float, params, kind: str) -> Plan:
@@ -549,54 +633,131 @@ class Planner:
         )
 
     # -- search ---------------------------------------------------------------------------------
+    def starting_values(self, start: str | object = "zero") -> tuple[np.ndarray, dict]:
+        """Initial values [c_1; λ_g,1; ...] to start a search from, and a description of them.
+
+        Args:
+            start: ``"zero"`` (zero self-motion and multipliers at every segment start:
+                the paper's starting point), ``"gradient-projection"`` (the arcs fitted
+                through the best local redundancy resolution q' = J_e⁺[u; 0] - k N Σ⁻¹∇β,
+                see :mod:`mm_dyn.planning.shooting`), or a motion to fit the arcs
+                through: a :class:`Plan`, a :class:`~mm_dyn.planning.shooting.LocalPlan`
+                or any object with ``t`` (N,) and ``q`` (N, n) planned coordinates or
+                (N, n_robot) full ones.
+
+        Raises:
+            InvalidArgumentError: an unknown ``start``.
+        """
+        from .shooting import LocalPlan, best_gradient_projection, fit_initial_values
+
+        if isinstance(start, str):
+            if start == "zero":
+                return self.initial_parameters(), {"start": "zero"}
+            if start != "gradient-projection":
+                raise InvalidArgumentError("start", start, _START_OPTIONS)
+            ref = best_gradient_projection(self)
+            info = {
+                "start": "gradient-projection",
+                "gradient_projection_gain_s": ref.gain,
+                "start_motion_cost": ref.cost,
+            }
+        else:
+            t = getattr(start, "t", None)
+            q = getattr(start, "q", None)
+            if t is None or q is None:
+                raise InvalidArgumentError("start", type(start).__name__, _START_OPTIONS)
+            t, q = np.asarray(t, dtype=float), np.asarray(q, dtype=float)
+            if q.ndim == 2 and q.shape[1] == self.robot.n:
+                q = q[:, np.asarray(self.robot.kinematic_indices)[self.model.planned]]
+            if q.ndim != 2 or q.shape != (t.size, self.model.n):
+                raise ShapeError("start.q", (t.size, self.model.n), q.shape, "planned or full coordinates per sample")
+            keep = np.ones(t.size, dtype=bool)
+            keep[:-1] = np.diff(t) > 0  # a duplicated commutation time: keep the later sample
+            ref = LocalPlan(t[keep], q[keep], math.nan)
+            info = {"start": type(start).__name__}
+        fit = fit_initial_values(self, ref)
+        info.update(fit_residuals=fit.residuals.tolist(), fit_cost=fit.cost)
+        return fit.params, info
+
     def optimize(
         self,
         x0=None,
         *,
+        start: str | object = "zero",
+        coordinates: str = "initial-values",
         maxiter: int | None = None,
         maxfev: int | None = None,
         xtol: float = 1e-3,
         ftol: float = 1e-6,
         direc: np.ndarray | None = None,
-        precondition: bool = True,
+        precondition: bool | None = None,
         rounds: int = 1,
+        round_tol: float = 1e-4,
+        step: float = 0.1,
         hessian_step: float = 1e-3,
         penalty: float | None = None,
         progress: bool | None = None,
         callback: Callable[[np.ndarray, float], None] | None = None,
     ) -> PlanningResult:
-        """Search the initial values [c; λ_g](t0) of every task with Powell's method (scipy.optimize.minimize).
+        """Search the initial values [c; λ_g](t0) of every segment with Powell's method (scipy.optimize.minimize).
+
+        Every plan the search evaluates is the plan of some initial values (the
+        paper's free parameters): it keeps the path and the no-slip constraint, and
+        its V_o is integrated exactly. What the options change is where the search
+        starts and in which coordinates Powell moves.
 
         Args:
-            x0: Starting parameters (default: zeros: zero self-motion and multipliers at
-                the start of every task or segment).
-            maxiter: Powell iterations (sweeps over all directions); ``None``: SciPy's default.
-            maxfev: Plan evaluations; ``None``: SciPy's default.
+            x0: Starting initial values (overrides ``start``).
+            start: Where the search starts (see :meth:`starting_values`): ``"zero"``
+                (default, the paper's), ``"gradient-projection"`` (the arcs fitted through
+                a cheap local plan that descends β), or a motion to fit the arcs through
+                (a coarse :func:`~mm_dyn.planning.transcribe` result, a :class:`Plan`, ...).
+            coordinates: ``"initial-values"`` (default, the paper's): Powell moves
+                [c; λ_g] directly; ``"nodes"``: Powell moves the segment end
+                configurations (:class:`~mm_dyn.planning.shooting.NodeCoordinates`,
+                re-linearised at the best plan every round), which keeps a change of
+                one segment from dragging the later ones along when β is stiff and the
+                task is cut into segments. Linearising costs 2(r+k) + 2(n-m)
+                integrations of every segment per round.
+            maxiter: Powell iterations (sweeps over all directions) per round; ``None``: SciPy's default.
+            maxfev: Plan evaluations per round; ``None``: SciPy's default.
             xtol, ftol: SciPy's Powell tolerances (line-search step; relative cost decrease).
-            direc: Initial direction set (rows); overrides ``precondition``.
-            precondition: Start Powell from the eigenvectors of a finite-difference
-                Hessian of V_o at the starting point, each scaled by min(1, 1/sqrt(|eig|))
-                (n(n+1)/2 + n + 1 extra evaluations), instead of the unit vectors. The
-                search landscape is a narrow curved valley (condition numbers ~1e4 even
-                on mild problems), where unit directions crawl.
-            rounds: Powell runs; each after the first restarts from the best point with a
-                new preconditioning Hessian (``maxiter`` and ``maxfev`` apply per round).
+            direc: Initial direction set (rows); overrides ``step`` and ``precondition``.
+            precondition: (``"initial-values"`` only) start Powell from the eigenvectors of a
+                finite-difference Hessian of V_o, each scaled by min(1, 1/sqrt(|eig|))
+                (n(n+1)/2 + n + 1 extra evaluations); ``None``: on for ``"initial-values"``.
+            rounds: Powell runs; each after the first restarts from the best plan
+                (re-linearised, or with a new preconditioning Hessian); the rounds stop
+                early once one lowers V_o by less than ``round_tol`` relative.
+            round_tol: Relative decrease below which no further round is run.
+            step: Length of the initial Powell directions in node coordinates [m or rad].
             hessian_step: Step of the finite-difference Hessian.
             penalty: Cost returned for initial values whose plan meets a singular
                 configuration or diverges, and the running cost at which a plan
                 evaluation gives up (default: 10·V_o of the initial solution + 1).
             progress: Show progress (tqdm bar, or printed lines without tqdm); ``None``:
                 only on an interactive terminal.
-            callback: Called after each iteration with (parameters, V_o).
+            callback: Called after each Powell iteration with (initial values of the best plan, V_o).
 
         Returns:
             The :class:`PlanningResult`.
+
+        Raises:
+            InvalidArgumentError: an unknown ``start`` or ``coordinates``.
         """
         from scipy.optimize import minimize
 
-        x0 = self.initial_parameters() if x0 is None else as_vector("x0", x0, self.n_parameters)
-        start = time.perf_counter()
+        from .shooting import NodeCoordinates
+
+        if coordinates not in SEARCH_COORDINATES:
+            raise InvalidArgumentError("coordinates", coordinates, f"one of {SEARCH_COORDINATES}")
+        start_time = time.perf_counter()
         initial_plan = self.evaluate_pseudoinverse()
+        if x0 is None:
+            x0, info = self.starting_values(start)
+        else:
+            x0, info = as_vector("x0", x0, self.n_parameters), {"start": "x0"}
+        info["coordinates"] = coordinates
         try:
             v_start = self.cost(x0)
         except MmDynError:
@@ -606,21 +767,29 @@ class Planner:
             penalty = 10.0 * abs(initial_plan.total_cost) + 1.0
         if progress is None:
             progress = sys.stderr.isatty()
+        if precondition is None:
+            precondition = coordinates == "initial-values"
         bar = _Progress(progress, v_init)
-        state = {"evals": 0, "failed": 0, "best": v_init}
+        best_x = np.array(x0, dtype=float)
+        state = {"evals": 0, "failed": 0, "best": v_start if math.isfinite(v_start) else math.inf, "x": best_x}
         history: list[float] = [v_init]
+        current: dict = {"coordinates": None}
 
-        def objective(p: np.ndarray) -> float:
+        def objective(z: np.ndarray) -> float:
             state["evals"] += 1
             try:
-                val = self.cost(p, limit=penalty)
+                with np.errstate(over="ignore", invalid="ignore"):
+                    runs, _, used = self._integrate(
+                        z, record=False, cost_limit=penalty, coordinates=current["coordinates"]
+                    )
+                val = float(sum(r.cost for r in runs))
             except MmDynError:
-                state["failed"] += 1
-                val = penalty
+                val, used = math.inf, None
             if not math.isfinite(val):
                 state["failed"] += 1
                 val = penalty
-            state["best"] = min(state["best"], val)
+            elif val < state["best"]:
+                state["best"], state["x"] = val, used
             bar.update(state["evals"], state["best"])
             return val
 
@@ -628,30 +797,61 @@ class Planner:
             history.append(state["best"])
             bar.iteration(len(history) - 1, state["best"])
             if callback is not None:
-                callback(np.array(xk), state["best"])
+                callback(np.array(state["x"]), state["best"])
 
-        x = np.array(x0, dtype=float)
         nit, success, message = 0, False, ""
+        round_info: list[dict] = []
         for _ in range(max(1, int(rounds))):
-            f_x = objective(x)
+            v_before = state["best"]
             options: dict = {"xtol": xtol, "ftol": ftol}
             if maxiter is not None:
                 options["maxiter"] = int(maxiter)
             if maxfev is not None:
                 options["maxfev"] = int(maxfev)
-            if direc is not None:
-                options["direc"] = np.asarray(direc, dtype=float)
-            elif precondition:
-                d = _preconditioned_directions(objective, x, hessian_step, penalty)
-                if d is not None:
-                    options["direc"] = d
-            res = minimize(objective, x, method="Powell", options=options, callback=cb)
+            if coordinates == "nodes":
+                try:
+                    current["coordinates"] = NodeCoordinates.linearize(self, state["x"])
+                except MmDynError:
+                    current["coordinates"] = None  # the best plan cannot be linearised: raw initial values
+                z0 = np.zeros(self.n_parameters) if current["coordinates"] is not None else np.array(state["x"])
+                if direc is not None:
+                    options["direc"] = np.asarray(direc, dtype=float)
+                elif precondition == "smooth" and current["coordinates"] is not None:
+                    options["direc"] = current["coordinates"].smooth_directions(self, step)
+                elif precondition == "hessian":
+                    d = _preconditioned_directions(objective, z0, hessian_step, penalty)
+                    options["direc"] = d if d is not None else step * np.eye(self.n_parameters)
+                elif precondition:
+                    options["direc"] = np.diag(_diagonal_scales(objective, z0, hessian_step, step))
+                else:
+                    options["direc"] = step * np.eye(self.n_parameters)
+                rinfo = {
+                    "coordinates": "nodes" if current["coordinates"] is not None else "initial-values",
+                    "condition": None
+                    if current["coordinates"] is None
+                    else [float(c) for c in current["coordinates"].condition],
+                }
+            else:
+                z0 = np.array(state["x"])
+                if direc is not None:
+                    options["direc"] = np.asarray(direc, dtype=float)
+                elif precondition:
+                    d = _preconditioned_directions(objective, z0, hessian_step, penalty)
+                    if d is not None:
+                        options["direc"] = d
+                rinfo = {"coordinates": "initial-values"}
+            objective(z0)
+            evals_before = state["evals"]
+            res = minimize(objective, z0, method="Powell", options=options, callback=cb)
             nit += int(res.nit)
             success, message = bool(res.success), str(res.message)
-            if res.fun <= f_x:
-                x = np.array(res.x)
+            rinfo.update(start_cost=v_before, final_cost=state["best"], evaluations=state["evals"] - evals_before)
+            round_info.append(rinfo)
+            if not math.isfinite(v_before) or v_before - state["best"] <= round_tol * abs(v_before):
+                break
         bar.close()
-        x_best = x
+        info["rounds"] = round_info
+        x_best = np.array(state["x"], dtype=float)
         plan = self.evaluate(x_best)
         return PlanningResult(
             initial_cost=initial_plan.total_cost,
@@ -659,7 +859,7 @@ class Planner:
             final_cost=plan.total_cost,
             evaluations=state["evals"],
             iterations=nit,
-            wall_time=time.perf_counter() - start,
+            wall_time=time.perf_counter() - start_time,
             plan=plan,
             initial_plan=initial_plan,
             parameters=x_best,
@@ -668,7 +868,21 @@ class Planner:
             success=success,
             message=message,
             failed_evaluations=state["failed"],
+            info=info,
         )
+
+
+def _diagonal_scales(fun, x: np.ndarray, h: float, largest: float) -> np.ndarray:
+    """min(largest, 1/sqrt(|∂²f/∂x_i²|)) per coordinate, by central differences (2n evaluations)."""
+    f0 = fun(x)
+    out = np.full(x.size, largest)
+    for i in range(x.size):
+        e = np.zeros(x.size)
+        e[i] = h
+        d2 = (fun(x + e) - 2.0 * f0 + fun(x - e)) / (h * h)
+        if math.isfinite(d2) and abs(d2) > 0:
+            out[i] = min(largest, 1.0 / math.sqrt(abs(d2)))
+    return out
 
 
 def _preconditioned_directions(fun, x: np.ndarray, h: float, penalty: float) -> np.ndarray | None:
@@ -729,4 +943,4 @@ class _Progress:
             self.bar.close()
 
 
-__all__ = ["INTEGRATORS", "START_TOLERANCE", "Plan", "Planner", "PlanningResult"]
+__all__ = ["INTEGRATORS", "SEARCH_COORDINATES", "START_TOLERANCE", "Plan", "Planner", "PlanningResult"]

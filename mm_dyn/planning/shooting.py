@@ -1,0 +1,418 @@
+"""Starting values and well-conditioned search coordinates for the shooting segments of a plan.
+
+Where β is stiff against Σ the Euler-Lagrange flow of (23) and (27) is a saddle:
+self-motion errors grow like exp(ρt) forwards and backwards in time. A segment's
+free initial values p = [c; λ_g](t0) then move its end configuration by a factor
+e^{ρT} more than its start, and a change in one segment moves the start of every
+later one: raw initial values are a badly coupled set of search variables. This
+module provides what :meth:`~mm_dyn.planning.Planner.optimize` uses instead.
+
+- :class:`NodeCoordinates`: search variables w_j ∈ R^{n-m} that displace the
+  *end configuration* of each segment. Around a reference plan (initial values
+  p̄_j, start configurations q̄_j) the segment's end configuration moves, to first
+  order, by M_j δp + N_j B_jᵀ δq_start (M_j, N_j from central differences of the
+  segment's flow, in orthonormal bases E_j, B_j of null(J) at its end and start).
+  The initial values
+
+  .. math:: p_j = \\bar p_j + M_j^{-1} (w_j - N_j B_j^T (q_j - \\bar q_j))
+
+  put segment j's end at w_j whatever the segments before it did (to first
+  order): the cost becomes a function of the segment end configurations (the
+  commutation configurations among them), like a direct method's knots, with the
+  exact Euler-Lagrange arcs between them. The plans it produces are ordinary
+  plans of the given initial values; only the search coordinates change.
+- :func:`gradient_projection`: the classical local redundancy resolution
+  q' = J_e⁺[u; 0] - k N Σ⁻¹ ∇β (N = I - J_e⁺ J_e), a cheap plan that descends β
+  along the self-motions; it needs no optimisation and no reference solution.
+- :func:`fit_initial_values`: the initial values of every segment whose arcs pass
+  through a reference motion's configurations at the segment ends (Levenberg-Marquardt
+  on each segment in turn), so any plan-like motion can start the search.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..exceptions import InvalidArgumentError, MmDynError, SimulationError
+
+#: Residual [m, rad] the fit sees for initial values whose segment cannot be integrated.
+_FIT_MISS = 1e3
+
+#: Default gains k [s] tried by :func:`best_gradient_projection`.
+GRADIENT_PROJECTION_GAINS: tuple[float, ...] = (0.05, 0.1, 0.2, 0.5, 1.0, 2.0)
+
+
+def path_null_basis(system, t: float, q: np.ndarray) -> np.ndarray:
+    """Orthonormal basis (n×(n-m)) of null(J(q)): the configuration changes that keep f(q) (first order)."""
+    g = system.geometry(t, q)
+    _, _, vt = np.linalg.svd(g.J)
+    return vt[system.m :].T.copy()
+
+
+@dataclass
+class NodeCoordinates:
+    """Search variables that displace the segment end configurations, linearised around a reference plan.
+
+    Built by :meth:`linearize`. Attributes (per segment j, K segments):
+
+    Attributes:
+        reference: The reference initial values p̄ (flat, shape (n_parameters,)).
+        reference_cost: V_o of the reference plan.
+        q_start: q̄_j, the reference start configurations, shape (K, n).
+        q_end: The reference end configurations, shape (K, n).
+        start_basis: B_j (n×(n-m)), orthonormal bases of null(J) at q̄_j.
+        end_basis: E_j (n×(n-m)) at the reference end configurations.
+        gain_inverse: M_j⁻¹ ((r+k)×(n-m)).
+        start_gain: N_j ((n-m)×(n-m)).
+        condition: cond(M_j) per segment.
+        step: Central-difference step used.
+    """
+
+    reference: np.ndarray
+    reference_cost: float
+    q_start: np.ndarray
+    q_end: np.ndarray
+    start_basis: tuple[np.ndarray, ...]
+    end_basis: tuple[np.ndarray, ...]
+    gain_inverse: tuple[np.ndarray, ...]
+    start_gain: tuple[np.ndarray, ...]
+    condition: np.ndarray
+    step: float
+
+    @property
+    def size(self) -> int:
+        """Number of search variables (equal to the number of initial values)."""
+        return int(self.reference.size)
+
+    @classmethod
+    def linearize(cls, planner, params, step: float = 1e-5) -> NodeCoordinates:
+        """Linearise every segment's flow around the plan of initial values ``params``.
+
+        Costs 2(r+k) + 2(n-m) integrations of each segment (the first: 2(r+k)).
+
+        Raises:
+            SimulationError, SingularConfigurationError: the reference plan itself fails.
+        """
+        p = np.array(params, dtype=float)
+        sizes = planner.parameter_sizes
+        offsets = np.cumsum((0, *sizes))
+        q = planner.q0[planner.model.kin.kinematic_indices][planner.model.planned].copy()
+        Qs, Qe, Bs, Es, Minv, Ns, cond = [], [], [], [], [], [], []
+        total = 0.0
+        for j, (_, s, t0, tf) in enumerate(planner.segment_list):
+            pj = p[offsets[j] : offsets[j + 1]]
+            run = planner.run_segment(j, q, pj[: s.r], pj[s.r :])
+            total += run.cost
+            qe = run.q_final
+            B = path_null_basis(s, t0, q)
+            E = path_null_basis(s, tf, qe)
+            if Es and Es[-1].shape == E.shape:
+                # turn E onto the previous end's basis (orthogonal Procrustes), so that the node
+                # coordinates of consecutive segments point the same way
+                u, _, vt = np.linalg.svd(E.T @ Es[-1])
+                E = E @ (u @ vt)
+
+            def end(qs: np.ndarray, pp: np.ndarray, j=j, s=s) -> np.ndarray:
+                return planner.run_segment(j, qs, pp[: s.r], pp[s.r :]).q_final
+
+            n_p, n_s = pj.size, B.shape[1]
+            M = np.empty((E.shape[1], n_p))
+            N = np.zeros((E.shape[1], n_s))
+            try:
+                for a in range(n_p):
+                    e = np.zeros(n_p)
+                    e[a] = step
+                    M[:, a] = E.T @ (end(q, pj + e) - end(q, pj - e)) / (2 * step)
+                if j > 0:
+                    for a in range(n_s):
+                        d = step * B[:, a]
+                        N[:, a] = E.T @ (end(q + d, pj) - end(q - d, pj)) / (2 * step)
+                ok = np.isfinite(M).all() and np.isfinite(N).all()
+            except MmDynError:
+                ok = False
+            if ok and M.shape[0] == M.shape[1]:
+                sv = np.linalg.svd(M, compute_uv=False)
+                c = float(sv[0] / sv[-1]) if sv[-1] > 0 else math.inf
+                ok = c < 1e10
+            else:
+                c = math.inf
+            if ok:
+                Mi = np.linalg.inv(M)
+            else:  # fall back to the raw initial values for this segment
+                Mi, N = np.eye(n_p, E.shape[1]), np.zeros((E.shape[1], n_s))
+            Qs.append(q.copy())
+            Qe.append(qe.copy())
+            Bs.append(B)
+            Es.append(E)
+            Minv.append(Mi)
+            Ns.append(N)
+            cond.append(c)
+            q = qe
+        return cls(
+            reference=p.copy(),
+            reference_cost=total,
+            q_start=np.array(Qs),
+            q_end=np.array(Qe),
+            start_basis=tuple(Bs),
+            end_basis=tuple(Es),
+            gain_inverse=tuple(Minv),
+            start_gain=tuple(Ns),
+            condition=np.array(cond),
+            step=step,
+        )
+
+    def smooth_directions(self, planner, step: float) -> np.ndarray:
+        """Powell directions (rows) that move the nodes of each task together, then in ever finer patterns.
+
+        For a task with K nodes (segment ends), the orthonormal DCT-II modes over its
+        nodes times each node coordinate: mode 0 moves all of the task's segment ends
+        alike, mode K-1 alternates them. Each direction moves a node by at most
+        ``step`` [m or rad]. Ordered by mode (coarse first), then by task.
+        """
+        sizes = [m.shape[0] for m in self.gain_inverse]
+        offsets = np.cumsum((0, *sizes))
+        by_task: dict[int, list[int]] = {}
+        for j, (i, _, _, _) in enumerate(planner.segment_list):
+            by_task.setdefault(i, []).append(j)
+        rows: list[tuple[int, np.ndarray]] = []
+        for segs in by_task.values():
+            K = len(segs)
+            d = sizes[segs[0]]
+            if any(sizes[j] != d for j in segs):  # mixed sizes: one direction per variable
+                for j in segs:
+                    for b in range(sizes[j]):
+                        e = np.zeros(self.size)
+                        e[offsets[j] + b] = step
+                        rows.append((0, e))
+                continue
+            k = np.arange(K)
+            C = np.cos(np.pi * (k[:, None] + 0.5) * k[None, :] / K).T  # (mode, node)
+            C /= np.abs(C).max(axis=1, keepdims=True)
+            for a in range(K):
+                for b in range(d):
+                    e = np.zeros(self.size)
+                    for jj, j in enumerate(segs):
+                        e[offsets[j] + b] = step * C[a, jj]
+                    rows.append((a, e))
+        rows.sort(key=lambda r: r[0])
+        return np.array([r[1] for r in rows])
+
+    def initial_values(self, j: int, w: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """p_j = p̄_j + M_j⁻¹ (w_j - N_j B_jᵀ (q - q̄_j)) for segment j started at q."""
+        sizes = [m.shape[0] for m in self.gain_inverse]
+        o = int(sum(sizes[:j]))
+        pbar = self.reference[o : o + sizes[j]]
+        ds = self.start_basis[j].T @ (np.asarray(q) - self.q_start[j])
+        return pbar + self.gain_inverse[j] @ (np.asarray(w) - self.start_gain[j] @ ds)
+
+
+@dataclass
+class LocalPlan:
+    """A motion sampled on a grid that includes every segment boundary.
+
+    Attributes:
+        t: Times [s], shape (N,) (a boundary appears once).
+        q: Planned coordinates, shape (N, n).
+        cost: V_o (16) of the motion (RK4 quadrature).
+        gain: k [s] of the gradient projection (``nan`` otherwise).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    cost: float
+    gain: float = math.nan
+
+    def at(self, t: float) -> np.ndarray:
+        """q(t) by linear interpolation per coordinate."""
+        return np.array([np.interp(t, self.t, self.q[:, i]) for i in range(self.q.shape[1])])
+
+    def velocity(self, t: float, task) -> np.ndarray:
+        """q'(t) from a cubic spline through the samples of ``task``'s interval (one-sided at its ends)."""
+        from scipy.interpolate import CubicSpline
+
+        m = (self.t >= task.t0 - 1e-9) & (self.t <= task.tf + 1e-9)
+        if m.sum() < 2:
+            return np.zeros(self.q.shape[1])
+        if m.sum() < 4:
+            i = np.flatnonzero(m)
+            return (self.q[i[-1]] - self.q[i[0]]) / (self.t[i[-1]] - self.t[i[0]])
+        return CubicSpline(self.t[m], self.q[m], axis=0)(min(max(t, task.t0), task.tf), 1)
+
+
+def gradient_projection(planner, gain: float, dt: float | None = None) -> LocalPlan:
+    """The local redundancy resolution q' = J_e⁺[u; 0] - k N Σ⁻¹ ∇β along all tasks (RK4).
+
+    u = x_d' + K_p (x_d - f(q)) as in (23); N = I - J_e⁺ J_e projects on the
+    self-motions allowed by the no-slip constraint, so every sample keeps the
+    path and the platform's constraint. Tasks without β move with zero self-motion.
+
+    Args:
+        planner: The :class:`~mm_dyn.planning.Planner`.
+        gain: k [s] (k Σ⁻¹∇β is a velocity).
+        dt: Largest RK4 step [s] (default: the planner's ``dt``).
+
+    Raises:
+        InvalidArgumentError: a negative or non-finite gain.
+        SimulationError: the motion diverged.
+    """
+    k = float(gain)
+    if not math.isfinite(k) or k < 0:
+        raise InvalidArgumentError("gain", gain, "a finite non-negative gain k [s]")
+    h_max = planner.dt if dt is None else float(dt)
+    model = planner.model
+    q = planner.q0[model.kin.kinematic_indices][model.planned].copy()
+    ts, qs = [planner.segment_list[0][2]], [q.copy()]
+    cost = 0.0
+
+    for _, s, t0, tf in planner.segment_list:
+        beta_on = s._has_beta and k > 0
+
+        def f(t: float, qq: np.ndarray, s=s, beta_on=beta_on) -> tuple[np.ndarray, float]:
+            g = s.geometry(t, qq)
+            u = g.vd + s.gain * (g.xd - g.x)
+            qd = g.Ap @ np.concatenate((u, np.zeros(s.k)))
+            b = 0.0
+            if s._has_beta:
+                b, grad = s.cost.value_and_gradient(model.qk(qq))
+                if beta_on:
+                    w = np.linalg.solve(s.Sigma, grad[model.planned])
+                    qd = qd - k * (w - g.Ap @ (g.A @ w))
+            return qd, s.mu * (0.5 * float(qd @ s.Sigma @ qd) + b)
+
+        n_steps = max(1, math.ceil((tf - t0) / h_max - 1e-9))
+        h = (tf - t0) / n_steps
+        t = t0
+        for i in range(n_steps):
+            k1, r1 = f(t, q)
+            k2, r2 = f(t + h / 2, q + h / 2 * k1)
+            k3, r3 = f(t + h / 2, q + h / 2 * k2)
+            k4, r4 = f(t + h, q + h * k3)
+            q = q + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            cost += h / 6 * (r1 + 2 * r2 + 2 * r3 + r4)
+            t = t0 + (i + 1) * h if i + 1 < n_steps else tf
+            if not np.isfinite(q).all():
+                raise SimulationError(t, "the gradient-projection motion diverged")
+            ts.append(t)
+            qs.append(q.copy())
+    return LocalPlan(np.array(ts), np.array(qs), float(cost), k)
+
+
+def best_gradient_projection(planner, gains: Sequence[float] = GRADIENT_PROJECTION_GAINS) -> LocalPlan:
+    """:func:`gradient_projection` with the lowest V_o over ``gains`` (those that fail are skipped).
+
+    Raises:
+        SimulationError: every gain failed.
+    """
+    best = None
+    for k in gains:
+        try:
+            lp = gradient_projection(planner, k)
+        except MmDynError:
+            continue
+        if best is None or lp.cost < best.cost:
+            best = lp
+    if best is None:
+        raise SimulationError(
+            planner.segment_list[0][2], f"the gradient projection failed for every gain {tuple(gains)}"
+        )
+    return best
+
+
+@dataclass
+class FitResult:
+    """Initial values whose segment arcs pass through a reference motion's segment-end configurations.
+
+    Attributes:
+        params: [c_1; λ_g,1; ...] (n_parameters,).
+        residuals: ‖E_jᵀ (q_end,j - q_ref(t_j))‖ per segment [m or rad] (E_j: null(J) basis at the target).
+        cost: V_o of the plan of ``params``.
+        iterations: Segment integrations spent by the fit, per segment.
+    """
+
+    params: np.ndarray
+    residuals: np.ndarray
+    cost: float
+    iterations: np.ndarray
+
+
+def fit_initial_values(
+    planner, reference: LocalPlan, *, max_iterations: int = 20, tol: float = 1e-9, step: float = 1e-6
+) -> FitResult:
+    """Fit each segment's initial values so that its arc ends at the reference configuration (Levenberg-Marquardt).
+
+    Segments are fitted in time order, each from the previous arc's actual end, so
+    the result is an ordinary plan (the path and the no-slip constraint hold
+    exactly); only the segment ends follow the reference (to ``tol`` where the fit
+    converges, as near as it gets otherwise). The starting guess of c is the
+    reference velocity at the segment start projected on the self-motions, with λ_g = 0.
+
+    Args:
+        planner: The :class:`~mm_dyn.planning.Planner`.
+        reference: A :class:`LocalPlan` (e.g. from :func:`gradient_projection`).
+        max_iterations: Jacobian evaluations per segment (the budget of plan segments is
+            ``max_iterations·(r+k+1)``).
+        tol: Residual [m, rad] below which a segment's starting guess is kept.
+        step: Relative finite-difference step of the Jacobian.
+    """
+    from scipy.optimize import least_squares
+
+    model = planner.model
+    q = planner.q0[model.kin.kinematic_indices][model.planned].copy()
+    out, res, its = [], [], []
+    total = 0.0
+    for j, (task_index, s, t0, tf) in enumerate(planner.segment_list):
+        target = reference.at(tf)
+        E = path_null_basis(s, tf, target)
+        g = s.geometry(t0, q)
+        P = planner.segment_basis(j, q)
+        Qe = P - g.Ap @ (g.A @ P)
+        v_ref = reference.velocity(t0, planner.tasks[task_index])
+        u = g.vd + s.gain * (g.xd - g.x)
+        base = g.Ap @ np.concatenate((u, np.zeros(s.k)))
+        c0 = np.linalg.lstsq(Qe, v_ref - base, rcond=None)[0] if s.r else np.zeros(0)
+        x = np.concatenate((c0, np.zeros(s.k)))
+
+        def residual(xx: np.ndarray, j=j, s=s, q=q, E=E, target=target) -> np.ndarray:
+            try:
+                qe = planner.run_segment(j, q, xx[: s.r], xx[s.r :]).q_final
+            except MmDynError:
+                return np.full(E.shape[1], _FIT_MISS)
+            r = E.T @ (qe - target)
+            return r if np.isfinite(r).all() else np.full(E.shape[1], _FIT_MISS)
+
+        r0 = residual(x)
+        it = 0
+        if np.linalg.norm(r0) > tol:
+            sol = least_squares(
+                residual, x, method="lm", diff_step=step, xtol=1e-12, ftol=1e-12, max_nfev=max_iterations * (x.size + 1)
+            )
+            it = int(sol.nfev)
+            if np.linalg.norm(sol.fun) < np.linalg.norm(r0):
+                x, r0 = sol.x, sol.fun
+        try:
+            run = planner.run_segment(j, q, x[: s.r], x[s.r :])
+        except MmDynError:  # keep the start's guess when even the fit cannot integrate
+            x = np.concatenate((c0, np.zeros(s.k)))
+            run = planner.run_segment(j, q, x[: s.r], x[s.r :])
+        total += run.cost
+        out.append(x)
+        res.append(float(np.linalg.norm(r0)))
+        its.append(it)
+        q = run.q_final
+    return FitResult(np.concatenate(out), np.array(res), float(total), np.array(its, dtype=int))
+
+
+__all__ = [
+    "GRADIENT_PROJECTION_GAINS",
+    "FitResult",
+    "LocalPlan",
+    "NodeCoordinates",
+    "best_gradient_projection",
+    "fit_initial_values",
+    "gradient_projection",
+    "path_null_basis",
+]
