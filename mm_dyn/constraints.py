@@ -224,6 +224,15 @@ class PlatformConstraint:
         out[:, 2] = G[:, 2]
         return out
 
+    def no_slip_base_rows_derivative(self, phi: float) -> np.ndarray:
+        """dG_b/dphi ∈ R^{k_g×3}: G_b is a rotation by phi of constant platform-frame rows (exact)."""
+        c, s = np.cos(phi), np.sin(phi)
+        G = self._G_body
+        out = np.zeros_like(G)
+        out[:, 0] = -s * G[:, 0] - c * G[:, 1]
+        out[:, 1] = c * G[:, 0] - s * G[:, 1]
+        return out
+
     def wheel_rates(self, phi: float, base_rates: np.ndarray) -> np.ndarray:
         """Wheel speeds ∈ R^{n_w} [rad/s] that roll without slip under base rates (x', y', phi')."""
         c, s = np.cos(phi), np.sin(phi)

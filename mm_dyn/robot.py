@@ -511,6 +511,20 @@ class MobileManipulator(KinematicsMixin, DynamicsMixin):
         G[:, :3] = Gb
         return G
 
+    def no_slip_matrix_derivative(self, q: np.ndarray) -> np.ndarray:
+        """∂G/∂q_k ∈ R^{n_k×k_g×n_k}: entry [i] is the derivative of :meth:`no_slip_matrix` along q_k,i.
+
+        G depends on the heading phi (q_k,2) alone, so only entry [2] is non-zero, and it
+        is exact: G's base block is a rotation by phi of constant platform-frame rows.
+        With it, (G(q) q')' = G' q' + G q'' where G' = Σ_i ∂G/∂q_k,i q'_k,i = (∂G/∂phi) phi'.
+        """
+        q = self._check_q(q)
+        n_k = len(self.kinematic_indices)
+        dGb = self.constraint.no_slip_base_rows_derivative(q[2])
+        out = np.zeros((n_k, dGb.shape[0], n_k))
+        out[2, :, :3] = dGb
+        return out
+
     def wheel_speeds(self, q: np.ndarray, base_rates: np.ndarray) -> np.ndarray:
         """Wheel speeds [rad/s], in the order of :attr:`wheel_names`, for base rates (x', y', phi')."""
         q = self._check_q(q)

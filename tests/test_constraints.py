@@ -100,3 +100,18 @@ def test_kinematic_no_slip_and_wheel_reconstruction(robot, rng):
         phi = q[2]
         lateral = np.array([np.sin(phi), -np.cos(phi), 0.0])
         np.testing.assert_allclose(np.cross(G[0, :3], lateral), 0.0, atol=1e-12)
+
+
+def test_no_slip_matrix_derivative_matches_finite_differences(robot, rng):
+    """∂G/∂q_k against central differences of no_slip_matrix along every kinematic coordinate."""
+    q, _, _ = random_state(robot, rng)
+    kin = robot.kinematic_indices
+    dG = robot.no_slip_matrix_derivative(q)
+    G = robot.no_slip_matrix(q)
+    assert dG.shape == (len(kin), G.shape[0], len(kin))
+    h = 1e-6
+    for i, idx in enumerate(kin):
+        e = np.zeros(robot.n)
+        e[idx] = h
+        fd = (robot.no_slip_matrix(q + e) - robot.no_slip_matrix(q - e)) / (2 * h)
+        np.testing.assert_allclose(dG[i], fd, atol=1e-8)

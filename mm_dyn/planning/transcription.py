@@ -14,7 +14,8 @@ trapezoidal β). Nothing of the null-space machinery enters: no J⁺, no Q, no
 self-motion vector, no Euler-Lagrange equation. f and J come from the robot's
 public kinematics (:meth:`~mm_dyn.MobileManipulator.end_effector_position`,
 :meth:`~mm_dyn.MobileManipulator.position_jacobian`), G from
-:meth:`~mm_dyn.MobileManipulator.no_slip_matrix` (dG/dφ by central differences),
+:meth:`~mm_dyn.MobileManipulator.no_slip_matrix` and its derivative
+:meth:`~mm_dyn.MobileManipulator.no_slip_matrix_derivative`,
 β and ∇β from the task's cost objects. SciPy's SLSQP (default) or trust-constr
 solves it from a feasible start (by default the planner's zero-self-motion
 solution sampled on the grid).
@@ -186,13 +187,10 @@ class _Problem:
             blocks.append((r0, (j - 1) * n, J))
             r0 += len(rows)
         V = np.diff(Q, axis=0) / self.h[:, None]
-        eps = 1e-6
         for j in range(N):
             qm = 0.5 * (Q[j] + Q[j + 1])
             G = self._G(qm)
-            e = np.zeros(n)
-            e[2] = eps
-            dG = (self._G(qm + e) - self._G(qm - e)) / (2 * eps)
+            dG = self.robot.no_slip_matrix_derivative(self.full(qm))[2][:, self._g_cols()]  # ∂G/∂phi
             dphi = np.zeros((self.k, n))
             dphi[:, 2] = dG @ V[j]
             h = self.h[j]
