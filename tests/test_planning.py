@@ -425,6 +425,23 @@ def test_eq53_search_is_within_two_percent_of_direct_transcription():
     assert result.plan.max_path_error < 1e-6 and result.plan.max_no_slip_violation < 1e-8
 
 
+def test_eq53_search_from_the_gradient_projection_start_is_within_two_percent():
+    """Section 5.1 without any transcription in the search: the gradient-projection start, node coordinates."""
+    from mm_dyn.experiments.planning import AGREEMENT, SETTINGS, make_planner
+
+    planner = make_planner()
+    initial = planner.evaluate_pseudoinverse()
+    reference = transcribe(planner, intervals=SETTINGS["transcription"]["intervals_per_task"], initial=initial)
+    settings = SETTINGS["generic_start"]
+    result = planner.optimize(coordinates=SETTINGS["powell"]["coordinates"], progress=False, **settings)
+    assert result.info["start"] == "gradient-projection"
+    rel = (result.final_cost - reference.cost) / reference.cost
+    print(f"Powell {result.final_cost:.4f} vs transcription {reference.cost:.4f}: {100 * rel:+.3f} %")
+    assert rel <= AGREEMENT
+    assert result.final_cost < result.start_cost < initial.total_cost
+    assert result.plan.max_path_error < 1e-6 and result.plan.max_no_slip_violation < 1e-8
+
+
 def test_runs_unchanged_on_an_omnidirectional_platform():
     robot = make_robot("omni_3dof")
     q0 = robot.neutral()

@@ -47,7 +47,14 @@ SETTINGS: dict = {
     "start": {"kind": "coarse transcription", "intervals_per_task": 8, "method": "SLSQP"},
     "powell": {"coordinates": "nodes", "rounds": 1, "maxiter": 1, "xtol": 1e-2, "ftol": 1e-6},
     # the same search from a start that uses no transcription: the gradient-projection plan
-    "generic_start": {"start": "gradient-projection", "rounds": 2, "maxiter": 2, "xtol": 1e-3, "ftol": 1e-6},
+    "generic_start": {
+        "start": "gradient-projection",
+        "rounds": 14,
+        "maxiter": 1,
+        "step": 0.01,
+        "xtol": 1e-3,
+        "ftol": 1e-6,
+    },
     "transcription": {"intervals_per_task": 30, "method": "SLSQP"},
     "quick": {"powell_maxfev": 40, "transcription_intervals_per_task": 8, "generic_rounds": 1, "generic_maxfev": 30},
 }
@@ -324,7 +331,7 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
     }
     tasks = planner.tasks
     note = (
-        f"optimised V_o = {final.total_cost:.2f}: {verdict} ({tr.cost:.2f}); "
+        f"optimised V_o = {final.total_cost:.2f}: {verdict} ({tr.cost:.2f})\n"
         f"from the gradient-projection start: {generic.plan.total_cost:.2f} ({100 * rel_generic:+.1f} %)"
     )
     f3 = _figure_motion(

@@ -5,7 +5,8 @@ self-motion errors grow like exp(ρt) forwards and backwards in time. A segment'
 free initial values p = [c; λ_g](t0) then move its end configuration by a factor
 e^{ρT} more than its start, and a change in one segment moves the start of every
 later one: raw initial values are a badly coupled set of search variables. This
-module provides what :meth:`~mm_dyn.planning.Planner.optimize` uses instead.
+module provides what :meth:`~mm_dyn.planning.Planner.optimize` can use instead
+(``coordinates="nodes"``, ``start=...``).
 
 - :class:`NodeCoordinates`: search variables w_j ∈ R^{n-m} that displace the
   *end configuration* of each segment. Around a reference plan (initial values
