@@ -109,9 +109,7 @@ class PlanningModel:
         self.phi = 2
         self.qk_template = np.asarray(q0, dtype=float)[kin_idx].copy()
         self._qk = self.qk_template.copy()
-        # G's base block is R(φ) applied to constant platform-frame rows: its value at φ = 0.
-        self._G_body = np.array(robot.constraint.no_slip_base_rows(0.0), dtype=float)
-        self.k = int(self._G_body.shape[0])
+        self.k = int(robot.constraint.no_slip_base_rows(0.0).shape[0])
         self._ix: dict[tuple[int, ...], tuple[np.ndarray, np.ndarray]] = {}
         self._v = np.zeros(self.kin.n)
 
@@ -163,13 +161,9 @@ class PlanningModel:
         G = np.zeros((self.k, self.n))
         dG = np.zeros((self.k, self.n))
         if self.k:
-            cs, sn = math.cos(phi), math.sin(phi)
-            g0, g1 = self._G_body[:, 0], self._G_body[:, 1]
-            G[:, 0] = cs * g0 - sn * g1
-            G[:, 1] = sn * g0 + cs * g1
-            G[:, 2] = self._G_body[:, 2]
-            dG[:, 0] = -sn * g0 - cs * g1
-            dG[:, 1] = cs * g0 - sn * g1
+            cons = self.robot.constraint
+            G[:, :3] = cons.no_slip_base_rows(phi)
+            dG[:, :3] = cons.no_slip_base_rows_derivative(phi)
         return G, dG
 
 

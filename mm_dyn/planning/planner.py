@@ -723,9 +723,11 @@ class Planner:
             maxfev: Plan evaluations per round; ``None``: SciPy's default.
             xtol, ftol: SciPy's Powell tolerances (line-search step; relative cost decrease).
             direc: Initial direction set (rows); overrides ``step`` and ``precondition``.
-            precondition: (``"initial-values"`` only) start Powell from the eigenvectors of a
-                finite-difference Hessian of V_o, each scaled by min(1, 1/sqrt(|eig|))
-                (n(n+1)/2 + n + 1 extra evaluations); ``None``: on for ``"initial-values"``.
+            precondition: Start each round's Powell from the eigenvectors of a
+                finite-difference Hessian of V_o in the search coordinates, each scaled by
+                min(1, 1/sqrt(|eig|)) (n(n+1)/2 + n + 1 extra evaluations); ``None``: on
+                for ``"initial-values"``, off for ``"nodes"`` (which start from ``step``
+                times the unit vectors).
             rounds: Powell runs; each after the first restarts from the best plan
                 (re-linearised, or with a new preconditioning Hessian); the rounds stop
                 early once one lowers V_o by less than ``round_tol`` relative.
@@ -814,17 +816,6 @@ class Planner:
                 except MmDynError:
                     current["coordinates"] = None  # the best plan cannot be linearised: raw initial values
                 z0 = np.zeros(self.n_parameters) if current["coordinates"] is not None else np.array(state["x"])
-                if direc is not None:
-                    options["direc"] = np.asarray(direc, dtype=float)
-                elif precondition == "smooth" and current["coordinates"] is not None:
-                    options["direc"] = current["coordinates"].smooth_directions(self, step)
-                elif precondition == "hessian":
-                    d = _preconditioned_directions(objective, z0, hessian_step, penalty)
-                    options["direc"] = d if d is not None else step * np.eye(self.n_parameters)
-                elif precondition:
-                    options["direc"] = np.diag(_diagonal_scales(objective, z0, hessian_step, step))
-                else:
-                    options["direc"] = step * np.eye(self.n_parameters)
                 rinfo = {
                     "coordinates": "nodes" if current["coordinates"] is not None else "initial-values",
                     "condition": None
@@ -833,13 +824,15 @@ class Planner:
                 }
             else:
                 z0 = np.array(state["x"])
-                if direc is not None:
-                    options["direc"] = np.asarray(direc, dtype=float)
-                elif precondition:
-                    d = _preconditioned_directions(objective, z0, hessian_step, penalty)
-                    if d is not None:
-                        options["direc"] = d
                 rinfo = {"coordinates": "initial-values"}
+            if direc is not None:
+                options["direc"] = np.asarray(direc, dtype=float)
+            elif precondition:
+                d = _preconditioned_directions(objective, z0, hessian_step, penalty)
+                if d is not None:
+                    options["direc"] = d
+            if "direc" not in options and rinfo["coordinates"] == "nodes":
+                options["direc"] = step * np.eye(self.n_parameters)
             objective(z0)
             evals_before = state["evals"]
             res = minimize(objective, z0, method="Powell", options=options, callback=cb)
@@ -870,19 +863,6 @@ class Planner:
             failed_evaluations=state["failed"],
             info=info,
         )
-
-
-def _diagonal_scales(fun, x: np.ndarray, h: float, largest: float) -> np.ndarray:
-    """min(largest, 1/sqrt(|∂²f/∂x_i²|)) per coordinate, by central differences (2n evaluations)."""
-    f0 = fun(x)
-    out = np.full(x.size, largest)
-    for i in range(x.size):
-        e = np.zeros(x.size)
-        e[i] = h
-        d2 = (fun(x + e) - 2.0 * f0 + fun(x - e)) / (h * h)
-        if math.isfinite(d2) and abs(d2) > 0:
-            out[i] = min(largest, 1.0 / math.sqrt(abs(d2)))
-    return out
 
 
 def _preconditioned_directions(fun, x: np.ndarray, h: float, penalty: float) -> np.ndarray | None:

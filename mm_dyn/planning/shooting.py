@@ -166,42 +166,6 @@ class NodeCoordinates:
             step=step,
         )
 
-    def smooth_directions(self, planner, step: float) -> np.ndarray:
-        """Powell directions (rows) that move the nodes of each task together, then in ever finer patterns.
-
-        For a task with K nodes (segment ends), the orthonormal DCT-II modes over its
-        nodes times each node coordinate: mode 0 moves all of the task's segment ends
-        alike, mode K-1 alternates them. Each direction moves a node by at most
-        ``step`` [m or rad]. Ordered by mode (coarse first), then by task.
-        """
-        sizes = [m.shape[0] for m in self.gain_inverse]
-        offsets = np.cumsum((0, *sizes))
-        by_task: dict[int, list[int]] = {}
-        for j, (i, _, _, _) in enumerate(planner.segment_list):
-            by_task.setdefault(i, []).append(j)
-        rows: list[tuple[int, np.ndarray]] = []
-        for segs in by_task.values():
-            K = len(segs)
-            d = sizes[segs[0]]
-            if any(sizes[j] != d for j in segs):  # mixed sizes: one direction per variable
-                for j in segs:
-                    for b in range(sizes[j]):
-                        e = np.zeros(self.size)
-                        e[offsets[j] + b] = step
-                        rows.append((0, e))
-                continue
-            k = np.arange(K)
-            C = np.cos(np.pi * (k[:, None] + 0.5) * k[None, :] / K).T  # (mode, node)
-            C /= np.abs(C).max(axis=1, keepdims=True)
-            for a in range(K):
-                for b in range(d):
-                    e = np.zeros(self.size)
-                    for jj, j in enumerate(segs):
-                        e[offsets[j] + b] = step * C[a, jj]
-                    rows.append((a, e))
-        rows.sort(key=lambda r: r[0])
-        return np.array([r[1] for r in rows])
-
     def initial_values(self, j: int, w: np.ndarray, q: np.ndarray) -> np.ndarray:
         """p_j = p̄_j + M_j⁻¹ (w_j - N_j B_jᵀ (q - q̄_j)) for segment j started at q."""
         sizes = [m.shape[0] for m in self.gain_inverse]
