@@ -15,9 +15,9 @@ like exp(ρ t) along the self-motions and one set of initial values per task is
 hopeless to shoot with: ``segments`` cuts each task into sub-tasks with their own
 free initial values (:meth:`Planner.suggest_segments` picks them from ρ). Powell
 then moves the segment end configurations rather than the raw initial values
-(:class:`~mm_dyn.planning.shooting.NodeCoordinates`), and starts from the arcs
-fitted through a motion: the gradient-projection plan by default, or any plan,
-such as a coarse direct transcription (:func:`~mm_dyn.planning.transcribe`).
+(:class:`~mm_dyn.planning.shooting.NodeCoordinates`, ``coordinates="nodes"``) and
+can start from the arcs fitted through a motion (``start=``): the gradient-projection
+plan, or any plan, such as a coarse direct transcription (:func:`~mm_dyn.planning.transcribe`).
 The search converges locally: on the stiff problem of Section 5.1 the start
 decides how close to the optimum it gets in a given budget.
 """
@@ -312,6 +312,8 @@ class Planner:
             for j in range(ns)
         )
         self.parameter_sizes = tuple(s.r + s.k for _, s, _, _ in self.segment_list)
+        #: Where each segment's initial values start in the flat parameter vector, shape (n_segments + 1,).
+        self.parameter_offsets = np.cumsum((0, *self.parameter_sizes))
         self.n_parameters = int(sum(self.parameter_sizes))
         self.P0 = self._initial_basis()
         self._cache: dict | None = None
@@ -425,12 +427,13 @@ class Planner:
 
     def split(self, params) -> list[tuple[np.ndarray, np.ndarray]]:
         """[(c, λ_g)] per shooting segment (per task when ``segments=1``) from the flat parameter vector."""
+        return [(x[: s.r], x[s.r :]) for x, (_, s, _, _) in zip(self._pieces(params), self.segment_list, strict=True)]
+
+    def _pieces(self, params) -> list[np.ndarray]:
+        """The flat parameter vector cut into one vector per shooting segment."""
         p = as_vector("params", params, self.n_parameters, hint="[c_1; λ_g,1; c_2; λ_g,2; ...]")
-        out, i = [], 0
-        for _, s, _, _ in self.segment_list:
-            out.append((p[i : i + s.r], p[i + s.r : i + s.r + s.k]))
-            i += s.r + s.k
-        return out
+        o = self.parameter_offsets
+        return [p[o[j] : o[j + 1]] for j in range(len(self.segment_list))]
 
     # -- evaluation -----------------------------------------------------------------------------
     def segment_basis(self, j: int, q: np.ndarray) -> np.ndarray:
@@ -512,9 +515,7 @@ class Planner:
             The segment runs, the wall time [s] and the initial values [c_1; λ_g,1; ...] used.
         """
         start = time.perf_counter()
-        p = as_vector("params", params, self.n_parameters, hint="[c_1; λ_g,1; c_2; λ_g,2; ...]")
-        offsets = np.cumsum((0, *self.parameter_sizes))
-        pieces = [p[offsets[j] : offsets[j + 1]] for j in range(len(self.segment_list))]
+        pieces = self._pieces(params)
         q = self.q0[self.model.kin.kinematic_indices][self.model.planned].copy()
         wheels = self.q0[self.robot.wheel_indices].copy()
         runs: list[TaskRun] = []

@@ -71,6 +71,7 @@ class NodeCoordinates:
         start_gain: N_j ((n-m)×(n-m)).
         condition: cond(M_j) per segment.
         step: Central-difference step used.
+        offsets: Where segment j's variables start in w (and in p), shape (K + 1,).
     """
 
     reference: np.ndarray
@@ -83,6 +84,7 @@ class NodeCoordinates:
     start_gain: tuple[np.ndarray, ...]
     condition: np.ndarray
     step: float
+    offsets: np.ndarray
 
     @property
     def size(self) -> int:
@@ -99,8 +101,7 @@ class NodeCoordinates:
             SimulationError, SingularConfigurationError: the reference plan itself fails.
         """
         p = np.array(params, dtype=float)
-        sizes = planner.parameter_sizes
-        offsets = np.cumsum((0, *sizes))
+        offsets = planner.parameter_offsets
         q = planner.q0[planner.model.kin.kinematic_indices][planner.model.planned].copy()
         Qs, Qe, Bs, Es, Minv, Ns, cond = [], [], [], [], [], [], []
         total = 0.0
@@ -164,13 +165,12 @@ class NodeCoordinates:
             start_gain=tuple(Ns),
             condition=np.array(cond),
             step=step,
+            offsets=np.array(offsets),
         )
 
     def initial_values(self, j: int, w: np.ndarray, q: np.ndarray) -> np.ndarray:
         """p_j = p̄_j + M_j⁻¹ (w_j - N_j B_jᵀ (q - q̄_j)) for segment j started at q."""
-        sizes = [m.shape[0] for m in self.gain_inverse]
-        o = int(sum(sizes[:j]))
-        pbar = self.reference[o : o + sizes[j]]
+        pbar = self.reference[self.offsets[j] : self.offsets[j + 1]]
         ds = self.start_basis[j].T @ (np.asarray(q) - self.q_start[j])
         return pbar + self.gain_inverse[j] @ (np.asarray(w) - self.start_gain[j] @ ds)
 
