@@ -1,20 +1,22 @@
 """The example notebooks execute end to end, and every plotting cell leaves a figure in its outputs.
 
-Each notebook runs in a fresh kernel of the interpreter running the tests (a
-``python3`` kernel spec pointing at ``sys.executable`` is put first on
-``JUPYTER_PATH``), with a temporary working directory (notebook 5 writes its
-animation pages there). A cell that raises fails the test with the cell and the
-traceback.
+A notebook's source is ``notebooks/NN_name.py`` in jupytext's percent format,
+paired with ``notebooks/NN_name.ipynb`` (``jupytext --sync notebooks/*.py``
+after editing either). Each source runs in a fresh kernel of the interpreter
+running the tests (a ``python3`` kernel spec pointing at ``sys.executable`` is
+put first on ``JUPYTER_PATH``), with a temporary working directory (notebook 5
+writes its animation pages there). A cell that raises fails the test with the
+cell and the traceback.
 """
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import sys
 import time
 from pathlib import Path
 
+import jupytext
 import nbformat
 import pytest
 from nbclient import NotebookClient
@@ -22,13 +24,7 @@ from nbclient.exceptions import CellExecutionError
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOK_DIR = ROOT / "notebooks"
-NOTEBOOKS = (
-    "01_modelling.ipynb",
-    "02_planning.ipynb",
-    "03_sliding_mode.ipynb",
-    "04_two_step.ipynb",
-    "05_your_robot.ipynb",
-)
+SOURCES = sorted(p.name for p in NOTEBOOK_DIR.glob("[0-9][0-9]_*.py"))
 
 
 @pytest.fixture(scope="module")
@@ -42,30 +38,28 @@ def kernel_env(tmp_path_factory):
     return base
 
 
-def _generator():
-    spec = importlib.util.spec_from_file_location("make_notebooks", NOTEBOOK_DIR / "make_notebooks.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+def _cells(nb) -> list[tuple[str, str]]:
+    return [(c.cell_type, c.source) for c in nb.cells]
 
 
-def test_notebooks_match_their_generator():
-    gen = _generator()
-    assert sorted(gen.NOTEBOOKS) == sorted(NOTEBOOKS)
-    for name in NOTEBOOKS:
-        on_disk = nbformat.read(NOTEBOOK_DIR / name, as_version=4)
-        nbformat.validate(on_disk)
-        fresh = gen.notebook(gen.NOTEBOOKS[name])
-        assert [(c.cell_type, c.source) for c in on_disk.cells] == [(c.cell_type, c.source) for c in fresh.cells], (
-            f"{name} differs from notebooks/make_notebooks.py: run `python notebooks/make_notebooks.py`"
-        )
+def test_every_notebook_has_a_source():
+    assert len(SOURCES) >= 5, f"expected the example notebooks under notebooks/, found {SOURCES}"
+    ipynb = sorted(p.stem for p in NOTEBOOK_DIR.glob("[0-9][0-9]_*.ipynb"))
+    assert ipynb == [Path(s).stem for s in SOURCES], "each notebooks/NN_name.py is paired with one NN_name.ipynb"
 
 
-@pytest.mark.parametrize("name", NOTEBOOKS)
+@pytest.mark.parametrize("name", SOURCES)
+def test_notebook_is_paired_with_its_source(name):
+    source = jupytext.read(NOTEBOOK_DIR / name)
+    paired = nbformat.read(NOTEBOOK_DIR / name.replace(".py", ".ipynb"), as_version=4)
+    nbformat.validate(paired)
+    assert _cells(paired) == _cells(source), f"{name} and its .ipynb differ: run `jupytext --sync notebooks/{name}`"
+    assert paired.metadata.get("jupytext", {}).get("formats") == "ipynb,py:percent"
+
+
+@pytest.mark.parametrize("name", SOURCES)
 def test_notebook_executes_with_figures(name, kernel_env, tmp_path, monkeypatch):
-    path = NOTEBOOK_DIR / name
-    assert path.is_file(), f"notebook {name} is missing"
-    nb = nbformat.read(path, as_version=4)
+    nb = jupytext.read(NOTEBOOK_DIR / name)
     nbformat.validate(nb)
     monkeypatch.setenv("JUPYTER_PATH", str(kernel_env))
     monkeypatch.setenv("MPLBACKEND", "module://matplotlib_inline.backend_inline")

@@ -10,6 +10,7 @@ the trajectory's final configuration, and not where the robot started.
 
 from __future__ import annotations
 
+import os
 import signal
 import subprocess
 import sys
@@ -31,12 +32,16 @@ W, H = 800, 600
 
 
 def _browser() -> str:
+    """Chromium's executable; absent, the rendering test skips locally and fails under CI (``CI=true``)."""
     exe = viz.find_browser()
     if exe is None:
-        pytest.fail(
-            "headless Chromium is required for the rendering tests and was not found on the PATH; install it, "
-            "e.g. `apt-get install -y chromium` on Debian/Ubuntu (.ci/run does this)"
+        message = (
+            "headless Chromium not found on the PATH: the rendering test needs it "
+            "(`apt-get install -y chromium` on Debian/Ubuntu; see the README's 'Tests' section)"
         )
+        if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
+            pytest.fail(message + "; under CI it is required (.ci/run installs it)")
+        pytest.skip(message)
     return exe
 
 

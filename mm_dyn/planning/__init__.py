@@ -23,7 +23,8 @@ direct transcription, as an independent reference (and, coarse, as a start)::
 """
 
 from .costs import CallableCost, Cost, JointLimitDistance, Manipulability, ObstacleDistance, SumCost, TorqueNorm
-from .esmv import PlanningModel, TaskRun, TaskSystem, integrate_task, integrate_task_adaptive
+from .esmv import PlanningModel, TaskSystem
+from .integration import TaskRun, integrate_task, integrate_task_adaptive
 from .planner import Plan, Planner, PlanningResult
 from .shooting import (
     FitResult,

@@ -25,180 +25,28 @@ decides how close to the optimum it gets in a given budget.
 from __future__ import annotations
 
 import math
-import sys
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from .._validation import as_positive, as_vector
-from ..exceptions import InvalidArgumentError, MmDynError, ShapeError
-from ..simulation import Trajectory
+from ..exceptions import InvalidArgumentError, ShapeError
 from ._kinematics import is_planar
-from .esmv import PlanningModel, TaskRun, TaskSystem, integrate_task, integrate_task_adaptive, orthonormal_columns
+from .esmv import PlanningModel, TaskSystem, orthonormal_columns
+from .integration import TaskRun, integrate_task, integrate_task_adaptive
+from .plan import Plan, PlanningResult, assemble_plan
+from .search import SEARCH_COORDINATES
 from .task import Task
 
 #: Integrators of the planner.
 INTEGRATORS: tuple[str, ...] = ("dopri5", "rk4")
 
-#: Coordinates in which :meth:`Planner.optimize` lets Powell move.
-SEARCH_COORDINATES: tuple[str, ...] = ("nodes", "initial-values")
 
 _START_OPTIONS = "'zero', 'gradient-projection' or a motion (a Plan, a LocalPlan, an object with t and q)"
 
 #: Largest |f(q0) - x_d(t0)| [m] (and jump of x_d between tasks) the planner accepts.
 START_TOLERANCE = 1e-6
-
-
-@dataclass
-class Plan:
-    """A planned motion: the full q(t) with reconstructed wheel angles, and its costs.
-
-    Attributes:
-        robot: The robot.
-        t: Sample times [s], shape (N,); a commutation time appears twice (end of
-            one task, start of the next: q is continuous, q' jumps).
-        q: Full configurations (N, n_robot), wheel angles integrated from the rolling constraints.
-        qdot: Full velocities (N, n_robot) (wheel speeds from ``robot.complete_qdot``).
-        ee_position: End-effector world position (N, 3) [m], from ``robot.end_effector_position``.
-        task_index: Task of each sample, shape (N,).
-        path_error: ‖x_d(t) - f(q)‖ over the task's rows at each sample [m], shape (N,).
-        no_slip_violation: max_j |A(q) q'|_j with the robot's full wheel constraint
-            matrix A (rolling and lateral no-slip) at each sample [m/s], shape (N,).
-        rate: V_i(q, q') at each sample (without μ_i), shape (N,).
-        beta: β_i(q) at each sample, shape (N,).
-        lambda_g: λ_g at each sample, shape (N, k).
-        self_motion: Per shooting segment (per task when ``segments=1``), the
-            self-motion vector c at its samples (N_j, r) in the transported orthonormal basis.
-        task_costs: μ_i ∫ V_i dt per task, shape (n_tasks,).
-        total_cost: V_o = Σ task_costs (16).
-        commutation_configurations: Full q at the end of each task, shape (n_tasks, n_robot)
-            (q_{1,f}, ..., q_{N,f}; the first n_tasks - 1 are where tasks hand over).
-        parameters: The initial values [c_1; λ_g,1; c_2; ...] that produced the plan.
-        planned: Names of the planned coordinates.
-        wall_time: Seconds spent integrating.
-        info: Step counts and settings.
-    """
-
-    robot: object
-    t: np.ndarray
-    q: np.ndarray
-    qdot: np.ndarray
-    ee_position: np.ndarray
-    task_index: np.ndarray
-    path_error: np.ndarray
-    no_slip_violation: np.ndarray
-    rate: np.ndarray
-    beta: np.ndarray
-    lambda_g: np.ndarray
-    self_motion: tuple[np.ndarray, ...]
-    task_costs: np.ndarray
-    total_cost: float
-    commutation_configurations: np.ndarray
-    parameters: np.ndarray
-    planned: tuple[str, ...]
-    wall_time: float = 0.0
-    info: dict = field(default_factory=dict)
-
-    @property
-    def max_path_error(self) -> float:
-        """Largest end-effector path error along the plan [m]."""
-        return float(self.path_error.max())
-
-    @property
-    def max_no_slip_violation(self) -> float:
-        """Largest wheel-constraint violation along the plan [m/s]."""
-        return float(self.no_slip_violation.max()) if self.no_slip_violation.size else 0.0
-
-    @property
-    def largest_velocity_jump(self) -> float:
-        """Largest ‖Δq'‖ of the kinematic coordinates at a cut between shooting segments of one task [m/s, rad/s].
-
-        At an optimum of V_o the velocity is continuous inside a task (Weierstrass-Erdmann),
-        so this measures how far a segmented plan is from one Euler-Lagrange arc per task;
-        0 with one segment per task. Jumps where one task hands over to the next are not counted.
-        """
-        cut = np.flatnonzero((np.diff(self.t) == 0) & (np.diff(self.task_index) == 0))
-        if cut.size == 0:
-            return 0.0
-        kin = np.asarray(self.robot.kinematic_indices)
-        d = self.qdot[cut + 1][:, kin] - self.qdot[cut][:, kin]
-        return float(np.linalg.norm(d, axis=1).max())
-
-    @property
-    def q_kinematic(self) -> np.ndarray:
-        """Kinematic coordinates q[:, robot.kinematic_indices], shape (N, n_k)."""
-        return self.q[:, self.robot.kinematic_indices]
-
-    def to_trajectory(self) -> Trajectory:
-        """The plan as a :class:`~mm_dyn.Trajectory` (for :func:`mm_dyn.viz.export_html` and friends).
-
-        Duplicate commutation samples are dropped (the later one is kept); v is
-        q'[independent_indices]; tau is zero (a kinematic plan carries no inputs).
-        """
-        keep = np.ones(len(self.t), dtype=bool)
-        keep[:-1] = np.diff(self.t) > 0
-        r = self.robot
-        qd = self.qdot[keep]
-        return Trajectory(
-            r,
-            self.t[keep].copy(),
-            self.q[keep].copy(),
-            qd[:, r.independent_indices].copy(),
-            qd.copy(),
-            np.zeros((int(keep.sum()), r.nu)),
-            self.ee_position[keep].copy(),
-            self.wall_time,
-            {"source": "mm_dyn.planning", **self.info},
-        )
-
-
-@dataclass
-class PlanningResult:
-    """The outcome of :meth:`Planner.optimize`.
-
-    Attributes:
-        initial_cost: V_o of the initial solution: zero self-motion throughout
-            (:meth:`Planner.evaluate_pseudoinverse`).
-        start_cost: V_o of the plan at the starting initial values of the search (see
-            :meth:`Planner.starting_values`).
-        final_cost: V_o of the optimised plan.
-        evaluations: Plan evaluations spent by the search.
-        iterations: Powell iterations.
-        wall_time: Seconds of the search [s].
-        plan: The optimised :class:`Plan`.
-        initial_plan: The zero-self-motion :class:`Plan` (the initial solution).
-        parameters: The optimised initial values [c_1; λ_g,1; ...].
-        initial_parameters: The starting ones.
-        history: Best V_o after each Powell iteration.
-        success: SciPy's flag.
-        message: SciPy's message.
-        failed_evaluations: Evaluations that hit a singular configuration or diverged (given ``penalty``).
-        info: How the search started (``start``, the fit residuals of the starting arcs)
-            and each round's coordinates, conditioning, costs and evaluations.
-    """
-
-    initial_cost: float
-    start_cost: float
-    final_cost: float
-    evaluations: int
-    iterations: int
-    wall_time: float
-    plan: Plan
-    initial_plan: Plan
-    parameters: np.ndarray
-    initial_parameters: np.ndarray
-    history: list[float]
-    success: bool
-    message: str
-    failed_evaluations: int = 0
-    info: dict = field(default_factory=dict)
-
-    @property
-    def improvement(self) -> float:
-        """Relative decrease 1 - final/initial."""
-        return 1.0 - self.final_cost / self.initial_cost if self.initial_cost else 0.0
 
 
 class Planner:
@@ -571,67 +419,13 @@ class Planner:
         """The full :class:`Plan` for initial values ``params`` (default: zeros), integrating (23) and (27)."""
         params = self.initial_parameters() if params is None else np.asarray(params, dtype=float)
         runs, wall, _ = self._integrate(params, record=True)
-        return self._plan(runs, wall, params, "euler-lagrange")
+        return assemble_plan(self, runs, wall, params, "euler-lagrange")
 
     def evaluate_pseudoinverse(self) -> Plan:
         """The initial solution: zero self-motion throughout, q' = J_e⁺ [x_d' + K_p (x_d - f); 0] (c ≡ 0, λ_g ≡ 0)."""
         params = self.initial_parameters()
         runs, wall, _ = self._integrate(params, record=True, euler_lagrange=False)
-        return self._plan(runs, wall, params, "zero self-motion")
-
-    def _plan(self, runs: list[TaskRun], wall: float, params, kind: str) -> Plan:
-        r = self.robot
-        model = self.model
-        T, Q, QD, EE, IDX, ERR, SLIP, RATE, BETA, LAM, C = ([] for _ in range(11))
-        comm = []
-        costs = np.zeros(len(self.tasks))
-        for run, (i, s, _, _) in zip(runs, self.segment_list, strict=True):
-            costs[i] += run.cost
-            for j in range(len(run.t)):
-                qf = model.full_q(run.q[j], run.wheels[j] if run.wheels.size else None)
-                qdf = model.full_qdot(run.q[j], run.qdot[j])
-                ee = r.end_effector_position(qf, model.kin.frame)
-                T.append(run.t[j])
-                Q.append(qf)
-                QD.append(qdf)
-                EE.append(ee)
-                IDX.append(i)
-                ERR.append(float(np.linalg.norm(ee[s.rows] - run.xd[j])))
-                A = r.constraint_matrix(qf)
-                SLIP.append(float(np.abs(A @ qdf).max()) if A.size else 0.0)
-                RATE.append(run.rate[j] / s.mu)
-                BETA.append(run.beta[j])
-                LAM.append(run.lambda_g[j])
-            C.append(run.c.copy())
-            if run is runs[-1] or self.segment_list[len(C)][0] != i:
-                comm.append(Q[-1].copy())
-        return Plan(
-            robot=r,
-            t=np.array(T),
-            q=np.array(Q),
-            qdot=np.array(QD),
-            ee_position=np.array(EE),
-            task_index=np.array(IDX, dtype=int),
-            path_error=np.array(ERR),
-            no_slip_violation=np.array(SLIP),
-            rate=np.array(RATE),
-            beta=np.array(BETA),
-            lambda_g=np.array(LAM).reshape(len(T), model.k),
-            self_motion=tuple(C),
-            task_costs=costs,
-            total_cost=float(costs.sum()),
-            commutation_configurations=np.array(comm),
-            parameters=np.array(params, dtype=float).copy(),
-            planned=model.names,
-            wall_time=wall,
-            info={
-                "kind": kind,
-                "dt": self.dt,
-                "gain": self.gain,
-                "segments": self.segments,
-                "steps": [run.steps for run in runs],
-            },
-        )
+        return assemble_plan(self, runs, wall, params, "zero self-motion")
 
     # -- search ---------------------------------------------------------------------------------
     def starting_values(self, start: str | object = "zero") -> tuple[np.ndarray, dict]:
@@ -738,8 +532,8 @@ class Planner:
             penalty: Cost returned for initial values whose plan meets a singular
                 configuration or diverges, and the running cost at which a plan
                 evaluation gives up (default: 10·V_o of the initial solution + 1).
-            progress: Show progress (tqdm bar, or printed lines without tqdm); ``None``:
-                only on an interactive terminal.
+            progress: ``None`` or ``True`` (default): report progress (a tqdm bar on a terminal, a
+                line every few seconds otherwise, :class:`mm_dyn.progress.Progress`); ``False``: silent.
             callback: Called after each Powell iteration with (initial values of the best plan, V_o).
 
         Returns:
@@ -748,180 +542,27 @@ class Planner:
         Raises:
             InvalidArgumentError: an unknown ``start`` or ``coordinates``.
         """
-        from scipy.optimize import minimize
+        from .search import powell_search
 
-        from .shooting import NodeCoordinates
-
-        if coordinates not in SEARCH_COORDINATES:
-            raise InvalidArgumentError("coordinates", coordinates, f"one of {SEARCH_COORDINATES}")
-        start_time = time.perf_counter()
-        initial_plan = self.evaluate_pseudoinverse()
-        if x0 is None:
-            x0, info = self.starting_values(start)
-        else:
-            x0, info = as_vector("x0", x0, self.n_parameters), {"start": "x0"}
-        info["coordinates"] = coordinates
-        try:
-            v_start = self.cost(x0)
-        except MmDynError:
-            v_start = math.inf
-        v_init = min(v_start, initial_plan.total_cost)
-        if penalty is None:
-            penalty = 10.0 * abs(initial_plan.total_cost) + 1.0
-        if progress is None:
-            progress = sys.stderr.isatty()
-        if precondition is None:
-            precondition = coordinates == "initial-values"
-        bar = _Progress(progress, v_init)
-        best_x = np.array(x0, dtype=float)
-        state = {"evals": 0, "failed": 0, "best": v_start if math.isfinite(v_start) else math.inf, "x": best_x}
-        history: list[float] = [v_init]
-        current: dict = {"coordinates": None}
-
-        def objective(z: np.ndarray) -> float:
-            state["evals"] += 1
-            try:
-                with np.errstate(over="ignore", invalid="ignore"):
-                    runs, _, used = self._integrate(
-                        z, record=False, cost_limit=penalty, coordinates=current["coordinates"]
-                    )
-                val = float(sum(r.cost for r in runs))
-            except MmDynError:
-                val, used = math.inf, None
-            if not math.isfinite(val):
-                state["failed"] += 1
-                val = penalty
-            elif val < state["best"]:
-                state["best"], state["x"] = val, used
-            bar.update(state["evals"], state["best"])
-            return val
-
-        def cb(xk: np.ndarray) -> None:
-            history.append(state["best"])
-            bar.iteration(len(history) - 1, state["best"])
-            if callback is not None:
-                callback(np.array(state["x"]), state["best"])
-
-        nit, success, message = 0, False, ""
-        round_info: list[dict] = []
-        for _ in range(max(1, int(rounds))):
-            v_before = state["best"]
-            options: dict = {"xtol": xtol, "ftol": ftol}
-            if maxiter is not None:
-                options["maxiter"] = int(maxiter)
-            if maxfev is not None:
-                options["maxfev"] = int(maxfev)
-            if coordinates == "nodes":
-                try:
-                    current["coordinates"] = NodeCoordinates.linearize(self, state["x"])
-                except MmDynError:
-                    current["coordinates"] = None  # the best plan cannot be linearised: raw initial values
-                z0 = np.zeros(self.n_parameters) if current["coordinates"] is not None else np.array(state["x"])
-                rinfo = {
-                    "coordinates": "nodes" if current["coordinates"] is not None else "initial-values",
-                    "condition": None
-                    if current["coordinates"] is None
-                    else [float(c) for c in current["coordinates"].condition],
-                }
-            else:
-                z0 = np.array(state["x"])
-                rinfo = {"coordinates": "initial-values"}
-            if direc is not None:
-                options["direc"] = np.asarray(direc, dtype=float)
-            elif precondition:
-                d = _preconditioned_directions(objective, z0, hessian_step, penalty)
-                if d is not None:
-                    options["direc"] = d
-            if "direc" not in options and rinfo["coordinates"] == "nodes":
-                options["direc"] = step * np.eye(self.n_parameters)
-            objective(z0)
-            evals_before = state["evals"]
-            res = minimize(objective, z0, method="Powell", options=options, callback=cb)
-            nit += int(res.nit)
-            success, message = bool(res.success), str(res.message)
-            rinfo.update(start_cost=v_before, final_cost=state["best"], evaluations=state["evals"] - evals_before)
-            round_info.append(rinfo)
-            if not math.isfinite(v_before) or v_before - state["best"] <= round_tol * abs(v_before):
-                break
-        bar.close()
-        info["rounds"] = round_info
-        x_best = np.array(state["x"], dtype=float)
-        plan = self.evaluate(x_best)
-        return PlanningResult(
-            initial_cost=initial_plan.total_cost,
-            start_cost=v_start,
-            final_cost=plan.total_cost,
-            evaluations=state["evals"],
-            iterations=nit,
-            wall_time=time.perf_counter() - start_time,
-            plan=plan,
-            initial_plan=initial_plan,
-            parameters=x_best,
-            initial_parameters=np.array(x0),
-            history=history,
-            success=success,
-            message=message,
-            failed_evaluations=state["failed"],
-            info=info,
+        return powell_search(
+            self,
+            x0=x0,
+            start=start,
+            coordinates=coordinates,
+            maxiter=maxiter,
+            maxfev=maxfev,
+            xtol=xtol,
+            ftol=ftol,
+            direc=direc,
+            precondition=precondition,
+            rounds=rounds,
+            round_tol=round_tol,
+            step=step,
+            hessian_step=hessian_step,
+            penalty=penalty,
+            progress=progress,
+            callback=callback,
         )
-
-
-def _preconditioned_directions(fun, x: np.ndarray, h: float, penalty: float) -> np.ndarray | None:
-    """Eigenvectors of a forward-difference Hessian of ``fun`` at x, scaled by min(1, 1/sqrt(|eig|)) (rows)."""
-    n = x.size
-    f0 = fun(x)
-    fi = np.empty(n)
-    for i in range(n):
-        e = np.zeros(n)
-        e[i] = h
-        fi[i] = fun(x + e)
-    H = np.empty((n, n))
-    for i in range(n):
-        for j in range(i, n):
-            e = np.zeros(n)
-            e[i] += h
-            e[j] += h
-            H[i, j] = H[j, i] = (fun(x + e) - fi[i] - fi[j] + f0) / (h * h)
-    if not np.isfinite(H).all() or max(f0, fi.max()) >= penalty:
-        return None
-    w, V = np.linalg.eigh(0.5 * (H + H.T))
-    scale = np.minimum(1.0, 1.0 / np.sqrt(np.maximum(np.abs(w), 1e-12)))
-    return (V * scale).T
-
-
-class _Progress:
-    """Progress of the Powell search: a tqdm bar, or a printed line per iteration."""
-
-    def __init__(self, enabled: bool, v0: float) -> None:
-        self.enabled = enabled
-        self.bar = None
-        if not enabled:
-            return
-        try:
-            from tqdm.auto import tqdm
-        except ImportError:
-            print(f"Powell search: initial V_o = {v0:.6g}", file=sys.stderr)
-            return
-        self.bar = tqdm(desc="Powell", unit="plan", file=sys.stderr)
-        self.bar.set_postfix_str(f"V_o={v0:.6g}")
-
-    def update(self, evals: int, best: float) -> None:
-        if self.bar is not None:
-            self.bar.update(1)
-            if evals % 10 == 0:
-                self.bar.set_postfix_str(f"V_o={best:.6g}")
-
-    def iteration(self, it: int, best: float) -> None:
-        if not self.enabled:
-            return
-        if self.bar is not None:
-            self.bar.set_postfix_str(f"iter {it}, V_o={best:.6g}")
-        else:
-            print(f"Powell iteration {it}: V_o = {best:.6g}", file=sys.stderr)
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
 
 
 __all__ = ["INTEGRATORS", "SEARCH_COORDINATES", "START_TOLERANCE", "Plan", "Planner", "PlanningResult"]

@@ -1,0 +1,191 @@
+"""Powell's search over the planner's free initial values (:meth:`Planner.optimize`).
+
+Every plan the search evaluates is the plan of some initial values [c; λ_g] of every
+task or shooting segment (the paper's free parameters); the options choose where
+the search starts and in which coordinates Powell moves (raw initial values, or the
+node coordinates of :class:`~mm_dyn.planning.shooting.NodeCoordinates`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .._validation import as_vector
+from ..exceptions import InvalidArgumentError, MmDynError
+from ..progress import Progress
+from .plan import PlanningResult
+
+if TYPE_CHECKING:
+    from .planner import Planner
+
+#: Coordinates in which :meth:`Planner.optimize` lets Powell move.
+SEARCH_COORDINATES: tuple[str, ...] = ("nodes", "initial-values")
+
+
+def powell_search(
+    planner: Planner,
+    x0=None,
+    *,
+    start: str | object = "zero",
+    coordinates: str = "initial-values",
+    maxiter: int | None = None,
+    maxfev: int | None = None,
+    xtol: float = 1e-3,
+    ftol: float = 1e-6,
+    direc: np.ndarray | None = None,
+    precondition: bool | None = None,
+    rounds: int = 1,
+    round_tol: float = 1e-4,
+    step: float = 0.1,
+    hessian_step: float = 1e-3,
+    penalty: float | None = None,
+    progress: bool | None = None,
+    callback: Callable[[np.ndarray, float], None] | None = None,
+) -> PlanningResult:
+    """Search the initial values of every segment with Powell's method: see :meth:`Planner.optimize`."""
+    from scipy.optimize import minimize
+
+    from .shooting import NodeCoordinates
+
+    if coordinates not in SEARCH_COORDINATES:
+        raise InvalidArgumentError("coordinates", coordinates, f"one of {SEARCH_COORDINATES}")
+    start_time = time.perf_counter()
+    initial_plan = planner.evaluate_pseudoinverse()
+    if x0 is None:
+        x0, info = planner.starting_values(start)
+    else:
+        x0, info = as_vector("x0", x0, planner.n_parameters), {"start": "x0"}
+    info["coordinates"] = coordinates
+    try:
+        v_start = planner.cost(x0)
+    except MmDynError:
+        v_start = math.inf
+    v_init = min(v_start, initial_plan.total_cost)
+    if penalty is None:
+        penalty = 10.0 * abs(initial_plan.total_cost) + 1.0
+    if precondition is None:
+        precondition = coordinates == "initial-values"
+    bar = Progress("Powell search", unit="plan", enabled=progress)
+    bar.update(0, V_o=v_init)
+    best_x = np.array(x0, dtype=float)
+    state = {"evals": 0, "failed": 0, "best": v_start if math.isfinite(v_start) else math.inf, "x": best_x}
+    history: list[float] = [v_init]
+    current: dict = {"coordinates": None}
+
+    def objective(z: np.ndarray) -> float:
+        state["evals"] += 1
+        try:
+            with np.errstate(over="ignore", invalid="ignore"):
+                runs, _, used = planner._integrate(
+                    z, record=False, cost_limit=penalty, coordinates=current["coordinates"]
+                )
+            val = float(sum(r.cost for r in runs))
+        except MmDynError:
+            val, used = math.inf, None
+        if not math.isfinite(val):
+            state["failed"] += 1
+            val = penalty
+        elif val < state["best"]:
+            state["best"], state["x"] = val, used
+        bar.update(1, V_o=state["best"])
+        return val
+
+    def cb(xk: np.ndarray) -> None:
+        history.append(state["best"])
+        bar.update(0, iteration=len(history) - 1, V_o=state["best"])
+        if callback is not None:
+            callback(np.array(state["x"]), state["best"])
+
+    nit, success, message = 0, False, ""
+    round_info: list[dict] = []
+    for _ in range(max(1, int(rounds))):
+        v_before = state["best"]
+        options: dict = {"xtol": xtol, "ftol": ftol}
+        if maxiter is not None:
+            options["maxiter"] = int(maxiter)
+        if maxfev is not None:
+            options["maxfev"] = int(maxfev)
+        if coordinates == "nodes":
+            try:
+                current["coordinates"] = NodeCoordinates.linearize(planner, state["x"])
+            except MmDynError:
+                current["coordinates"] = None  # the best plan cannot be linearised: raw initial values
+            z0 = np.zeros(planner.n_parameters) if current["coordinates"] is not None else np.array(state["x"])
+            rinfo = {
+                "coordinates": "nodes" if current["coordinates"] is not None else "initial-values",
+                "condition": None
+                if current["coordinates"] is None
+                else [float(c) for c in current["coordinates"].condition],
+            }
+        else:
+            z0 = np.array(state["x"])
+            rinfo = {"coordinates": "initial-values"}
+        if direc is not None:
+            options["direc"] = np.asarray(direc, dtype=float)
+        elif precondition:
+            d = _preconditioned_directions(objective, z0, hessian_step, penalty)
+            if d is not None:
+                options["direc"] = d
+        if "direc" not in options and rinfo["coordinates"] == "nodes":
+            options["direc"] = step * np.eye(planner.n_parameters)
+        objective(z0)
+        evals_before = state["evals"]
+        res = minimize(objective, z0, method="Powell", options=options, callback=cb)
+        nit += int(res.nit)
+        success, message = bool(res.success), str(res.message)
+        rinfo.update(start_cost=v_before, final_cost=state["best"], evaluations=state["evals"] - evals_before)
+        round_info.append(rinfo)
+        if not math.isfinite(v_before) or v_before - state["best"] <= round_tol * abs(v_before):
+            break
+    bar.close()
+    info["rounds"] = round_info
+    x_best = np.array(state["x"], dtype=float)
+    plan = planner.evaluate(x_best)
+    return PlanningResult(
+        initial_cost=initial_plan.total_cost,
+        start_cost=v_start,
+        final_cost=plan.total_cost,
+        evaluations=state["evals"],
+        iterations=nit,
+        wall_time=time.perf_counter() - start_time,
+        plan=plan,
+        initial_plan=initial_plan,
+        parameters=x_best,
+        initial_parameters=np.array(x0),
+        history=history,
+        success=success,
+        message=message,
+        failed_evaluations=state["failed"],
+        info=info,
+    )
+
+
+def _preconditioned_directions(fun, x: np.ndarray, h: float, penalty: float) -> np.ndarray | None:
+    """Eigenvectors of a forward-difference Hessian of ``fun`` at x, scaled by min(1, 1/sqrt(|eig|)) (rows)."""
+    n = x.size
+    f0 = fun(x)
+    fi = np.empty(n)
+    for i in range(n):
+        e = np.zeros(n)
+        e[i] = h
+        fi[i] = fun(x + e)
+    H = np.empty((n, n))
+    for i in range(n):
+        for j in range(i, n):
+            e = np.zeros(n)
+            e[i] += h
+            e[j] += h
+            H[i, j] = H[j, i] = (fun(x + e) - fi[i] - fi[j] + f0) / (h * h)
+    if not np.isfinite(H).all() or max(f0, fi.max()) >= penalty:
+        return None
+    w, V = np.linalg.eigh(0.5 * (H + H.T))
+    scale = np.minimum(1.0, 1.0 / np.sqrt(np.maximum(np.abs(w), 1e-12)))
+    return (V * scale).T
+
+
+__all__ = ["SEARCH_COORDINATES", "powell_search"]
