@@ -1,4 +1,4 @@
-"""The ``mm-dyn`` command line: ``info``, ``check``, ``view`` and ``reproduce``."""
+"""The ``mm-dyn`` command line: ``info``, ``check``, ``view`` and ``reproduce`` (``mm-dyn --help`` lists them)."""
 
 from __future__ import annotations
 
@@ -63,17 +63,17 @@ def cmd_check(args) -> int:
 
 def cmd_reproduce(args) -> int:
     from . import experiments  # noqa: PLC0415
+    from .progress import step  # noqa: PLC0415
 
-    names = experiments.available() if args.experiment == "all" else [args.experiment]
     out = Path(args.out)
-    results = {}
-    for name in names:
-        mod = experiments.get(name)
-        print(f"== {name} ==")
-        results[name] = mod.run(out / name if args.experiment == "all" else out, html=args.html, quick=args.quick)
-    if args.experiment == "all":
-        args.robots, args.samples = None, 10
-        cmd_check(args)
+    if args.experiment != "all":
+        with step(f"mm-dyn reproduce {args.experiment}"):
+            experiments.get(args.experiment).run(out, html=args.html, quick=args.quick)
+        return 0
+    from .experiments.runner import run_all  # noqa: PLC0415
+
+    names = [n for n in experiments.available() if n not in experiments.NOT_IN_ALL]
+    run_all([*names, "check"], out, html=args.html, quick=args.quick, jobs=args.jobs)
     return 0
 
 
@@ -85,8 +85,15 @@ def cmd_view(args) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="mm-dyn", description="Mobile-manipulator modelling, planning and control")
-    sub = parser.add_subparsers(dest="command", required=True)
+    from . import __version__, experiments  # noqa: PLC0415
+
+    parser = argparse.ArgumentParser(
+        prog="mm-dyn",
+        description="Mobile-manipulator modelling, planning and control from URDF, on Pinocchio.",
+        epilog="`mm-dyn COMMAND --help` gives each command's options.",
+    )
+    parser.add_argument("-V", "--version", action="version", version=f"mm-dyn {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", title="commands")
     p = sub.add_parser("info", help="coordinates, inputs, masses, wheel geometry of a robot")
     _add_robot_args(p)
     p.set_defaults(func=cmd_info)
@@ -95,11 +102,18 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--samples", type=int, default=10)
     p.add_argument("--out", default=None, help="write model_checks.json here")
     p.set_defaults(func=cmd_check)
-    p = sub.add_parser("reproduce", help="run one of the paper's experiments (or all)")
-    p.add_argument("experiment", choices=["all", "planning", "sliding-mode", "two-step"])
-    p.add_argument("--out", default="results", help="output directory")
+    p = sub.add_parser("reproduce", help="run an experiment (metrics.json, tables, figures), or all of them")
+    p.add_argument(
+        "experiment",
+        choices=["all", *experiments.EXPERIMENTS],
+        help="an experiment, or `all`: every experiment "
+        + (f"but {', '.join(experiments.NOT_IN_ALL)} " if experiments.NOT_IN_ALL else "")
+        + "as parallel processes, with `mm-dyn check`",
+    )
+    p.add_argument("--out", default="results", help="output directory (default: results)")
     p.add_argument("--html", action="store_true", help="also write a meshcat animation (HTML)")
     p.add_argument("--quick", action="store_true", help="shortened runs (for tests)")
+    p.add_argument("--jobs", type=int, default=None, help="with `all`: processes at once (default: the cores)")
     p.set_defaults(func=cmd_reproduce)
     p = sub.add_parser("view", help="show a robot in meshcat, or write a static HTML page")
     _add_robot_args(p)

@@ -1,25 +1,22 @@
-"""A newcomer's path: a fresh virtual environment, the README's two commands, then its quickstart as written.
+"""A newcomer's path: a fresh virtual environment, the README's two commands verbatim, then its quickstart.
 
 The commands are read from README.md, not copied here: the first two ```bash
 blocks at its top (install and reproduce; install the test extras and run the
 tests) and the ```python block under "## Quickstart". They run in a copy of the
 working tree (so that pip's in-tree build leaves no ``build/`` or ``*.egg-info``
-behind) with the new environment's ``bin`` first on PATH, as after activating it.
+behind) with the new environment's ``bin`` first on PATH, as after activating it,
+and with Chromium hidden from PATH (every other program of PATH is still there,
+through links): a newcomer's machine has no browser, and the README's commands must
+pass on it. ``CI`` is unset for them (a newcomer's machine is not CI).
 
-Two parts are not run literally, on purpose:
+The test is marked ``newcomer`` and left out of the suite's default selection
+(``-m 'not newcomer'`` in pyproject.toml): it runs the whole suite again inside
+itself, so the README's second command, run verbatim here, does not recurse.
+``.ci/run`` runs it after the suite, and so does ``python -m pytest -m newcomer``.
 
-- the second command's ``python -m pytest`` would run this whole suite again,
-  this test included (a recursion). Its install part runs verbatim; the pytest
-  part runs verbatim too, with a small named subset of test files appended as
-  extra arguments (pytest runs only the files it is given);
-- the first command's ``mm-dyn reproduce all --out results`` runs with
-  ``--quick`` appended, the experiments' documented short setting, so that the
-  suite stays fast; the test checks that it wrote each experiment's
-  ``metrics.json``.
-
-pip's cache is used (no ``--no-cache-dir``), so after the first run the
-installs take seconds to a minute, not a download of every wheel. The test
-prints the time of every step.
+pip's cache is used (no ``--no-cache-dir``), so after the first run the installs
+take seconds to a minute, not a download of every wheel. The test prints the time
+of every step and the longest stretch of the main job without output.
 """
 
 from __future__ import annotations
@@ -36,7 +33,10 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
-PYTEST_SUBSET = ["tests/test_errors.py", "tests/test_kinematics.py", "-q", "-p", "no:cacheprovider"]
+#: The longest the main job may stay silent [s] (it prints a status line every few seconds).
+MAX_SILENCE_S = 20.0
+#: Programs hidden from the newcomer's PATH.
+HIDDEN = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable", "chrome")
 EXCLUDE = {".git", ".venv", "build", "dist", "results", ".pytest_cache", ".ruff_cache", "__pycache__"}
 
 
@@ -79,13 +79,40 @@ def _copy_tree(dest: Path) -> None:
             shutil.copy2(src, dest / f)
 
 
-def _run(cmd: str, cwd: Path, env: dict, timings: dict, label: str, timeout: float = 900) -> str:
+def _run(cmd: str, cwd: Path, env: dict, timings: dict, label: str, timeout: float = 1800) -> tuple[str, float]:
+    """Run a shell command; its output and the longest gap between two lines of it [s]."""
     start = time.perf_counter()
-    res = subprocess.run(["bash", "-c", cmd], cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout)
-    timings[label] = time.perf_counter() - start
-    out = res.stdout + res.stderr
-    assert res.returncode == 0, f"`{cmd}` failed with exit status {res.returncode}:\n{out[-4000:]}"
-    return out
+    proc = subprocess.Popen(
+        ["bash", "-c", cmd], cwd=cwd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+    )
+    lines, last, gap = [], start, 0.0
+    for line in proc.stdout:
+        now = time.perf_counter()
+        gap, last = max(gap, now - last), now
+        lines.append(line)
+    proc.wait(timeout=timeout)
+    end = time.perf_counter()
+    gap = max(gap, end - last)
+    timings[label] = end - start
+    out = "".join(lines)
+    assert proc.returncode == 0, f"`{cmd}` failed with exit status {proc.returncode}:\n{out[-6000:]}"
+    return out, gap
+
+
+def _path_without_browsers(tmp_path: Path, path: str) -> str:
+    """A PATH whose directories hold links to every program of ``path`` but the browsers."""
+    shadow = tmp_path / "path-without-chromium"
+    shadow.mkdir()
+    for directory in path.split(os.pathsep):
+        d = Path(directory)
+        if not d.is_dir():
+            continue
+        for exe in d.iterdir():
+            target = shadow / exe.name
+            if exe.name in HIDDEN or target.exists() or not os.access(exe, os.X_OK):
+                continue
+            target.symlink_to(exe.resolve())
+    return str(shadow)
 
 
 def test_readme_commands_are_parsed():
@@ -95,6 +122,7 @@ def test_readme_commands_are_parsed():
     assert "import mm_dyn" in snippet
 
 
+@pytest.mark.newcomer
 def test_newcomer_path(tmp_path):
     (install_cmd, test_cmd), snippet = readme_commands()
     repo = tmp_path / "mm-dyn"
@@ -104,35 +132,40 @@ def test_newcomer_path(tmp_path):
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=300)
     timings["python -m venv"] = time.perf_counter() - start
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME", "VIRTUAL_ENV")}
+    drop = ("PYTHONPATH", "PYTHONHOME", "VIRTUAL_ENV", "CI", "PYTEST_XDIST_WORKER", "PYTEST_CURRENT_TEST")
+    env = {k: v for k, v in os.environ.items() if k not in drop and not k.startswith("PYTEST_")}
     env["VIRTUAL_ENV"] = str(venv)
-    env["PATH"] = f"{venv / 'bin'}{os.pathsep}{env.get('PATH', '')}"
+    env["PATH"] = f"{venv / 'bin'}{os.pathsep}{_path_without_browsers(tmp_path, env.get('PATH', ''))}"
     env["MPLBACKEND"] = "Agg"
     env["PIP_DISABLE_PIP_VERSION_CHECK"] = "1"
+    assert shutil.which("chromium", path=env["PATH"]) is None
 
-    # first command: install verbatim, then reproduce in its quick setting
-    install_part, _, reproduce_part = (p.strip() for p in install_cmd.partition("&&"))
-    _run(install_part, repo, env, timings, install_part)
-    _run(reproduce_part + " --quick", repo, env, timings, reproduce_part + " --quick")
+    # the first command, verbatim
+    out, silence = _run(install_cmd, repo, env, timings, install_cmd)
     registry = (repo / "mm_dyn" / "experiments" / "__init__.py").read_text()
     named = re.findall(r'"([\w-]+)":\s*"mm_dyn\.experiments\.(\w+)"', registry)
-    match = re.search(r"--out\s+(\S+)", reproduce_part)
+    match = re.search(r"--out\s+(\S+)", install_cmd)
     out_dir = repo / (match.group(1) if match else "results")
-    for name, module in named:
-        if (repo / "mm_dyn" / "experiments" / f"{module}.py").is_file():
-            assert (out_dir / name / "metrics.json").is_file(), f"`{reproduce_part}` wrote no {name}/metrics.json"
+    from mm_dyn.experiments import NOT_IN_ALL
 
-    # second command: install verbatim, pytest on a named subset (see the module docstring)
-    test_install, _, pytest_part = (p.strip() for p in test_cmd.partition("&&"))
-    _run(test_install, repo, env, timings, test_install)
-    out = _run(pytest_part + " " + " ".join(PYTEST_SUBSET), repo, env, timings, pytest_part + " <subset>")
-    assert re.search(r"\d+ passed", out) and "failed" not in out
+    for name, module in named:
+        if name not in NOT_IN_ALL and (repo / "mm_dyn" / "experiments" / f"{module}.py").is_file():
+            assert (out_dir / name / "metrics.json").is_file(), f"`{install_cmd}` wrote no {name}/metrics.json"
+    assert (out_dir / "check" / "model_checks.json").is_file()
+    assert "all done in" in out
+    reproduce_silence = silence
+
+    # the second command, verbatim (the suite's default selection leaves this test out)
+    out, _ = _run(test_cmd, repo, env, timings, test_cmd)
+    summary = out.strip().splitlines()[-1]
+    assert re.search(r"\d+ passed", summary) and "failed" not in summary and "error" not in summary, summary
+    assert "headless Chromium not found on the PATH" in out, "the browser test should say in one line why it skipped"
 
     # the quickstart, copied from the README, in an empty folder (the installed package, not the tree)
     work = tmp_path / "newcomer"
     work.mkdir()
     (work / "quickstart.py").write_text(snippet, encoding="utf-8")
-    out = _run(f"{venv / 'bin' / 'python'} quickstart.py", work, env, timings, "quickstart")
+    out, _ = _run(f"{venv / 'bin' / 'python'} quickstart.py", work, env, timings, "quickstart")
     assert out.strip() and "Traceback" not in out
     located = subprocess.run(
         [str(venv / "bin" / "python"), "-c", "import mm_dyn; print(mm_dyn.__file__)"],
@@ -148,6 +181,9 @@ def test_newcomer_path(tmp_path):
     for label, seconds in timings.items():
         print(f"  {seconds:7.1f} s  {label}")
     print(f"  {total:7.1f} s  in all")
+    print(f"longest stretch of the main job without output: {reproduce_silence:.1f} s")
+    print("suite summary: " + summary)
+    assert reproduce_silence <= MAX_SILENCE_S, f"the main job printed nothing for {reproduce_silence:.0f} s"
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -15,6 +15,9 @@ EXPERIMENTS: dict[str, str] = {
     "two-step": "mm_dyn.experiments.two_step",
 }
 
+#: Experiments that ``mm-dyn reproduce all`` leaves out (run them by name).
+NOT_IN_ALL: tuple[str, ...] = ()
+
 
 def get(name: str):
     """The module of an experiment by its command-line name."""

@@ -17,12 +17,14 @@ transcription (:func:`~mm_dyn.planning.transcribe`).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from pathlib import Path
 
 import numpy as np
 
+from ..progress import step
 from ..robot import load
 from ._report import export_animation, format_table, pyplot, write_metrics
 
@@ -215,13 +217,47 @@ def _verdict(rel: float) -> str:
     return f"ABOVE the transcription optimum by {100 * rel:.2f} % (more than {100 * AGREEMENT:.0f} %)"
 
 
-def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
+def generic_search(quick: bool = False, planner=None):
+    """The search from the gradient-projection start (no transcription anywhere), as in :data:`SETTINGS`.
+
+    Returns:
+        The :class:`~mm_dyn.planning.PlanningResult`; when ``planner`` is ``None`` (the
+        search ran in a process of its own) without its ``plan`` and ``initial_plan``,
+        which the caller re-evaluates from ``parameters``.
+    """
+    own = planner is None
+    planner = planner if planner is not None else make_planner(load(SETTINGS["robot"]))
+    gen = dict(SETTINGS["generic_start"])
+    if quick:
+        gen.update(rounds=SETTINGS["quick"]["generic_rounds"], maxfev=SETTINGS["quick"]["generic_maxfev"])
+    result = planner.optimize(coordinates=SETTINGS["powell"]["coordinates"], **gen)
+    return dataclasses.replace(result, plan=None, initial_plan=None) if own else result
+
+
+def _start_generic_search(quick: bool, parallel: bool | None):
+    """The generic search in a second process when there is a core for it (a future), else ``None``."""
+    from ..experiments.runner import default_jobs  # noqa: PLC0415
+
+    if parallel is False or (parallel is None and default_jobs() < 2):
+        return None
+    import multiprocessing  # noqa: PLC0415
+    from concurrent.futures import ProcessPoolExecutor  # noqa: PLC0415
+
+    pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"))
+    future = pool.submit(generic_search, quick)
+    pool.shutdown(wait=False)  # the worker exits once the search is done
+    return future
+
+
+def run(out_dir: Path, *, html: bool = False, quick: bool = False, parallel: bool | None = None) -> dict:
     """Plan the double task, write ``metrics.json``, ``fig3_motion.png``, ``fig4_torque.png`` (and an HTML animation).
 
     Args:
         out_dir: Output directory (created).
         html: Also write ``planning.html`` with :func:`mm_dyn.viz.export_html`.
         quick: A short search and a coarse transcription (for tests).
+        parallel: Run the search from the gradient-projection start in a second process
+            (``None``: when this process may use two cores or more). The numbers are the same.
 
     Returns:
         The metrics.
@@ -231,6 +267,7 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
+    pending = _start_generic_search(quick, parallel)
     robot = load(SETTINGS["robot"])
     planner = make_planner(robot)
     rho = planner.growth_rates()
@@ -241,22 +278,27 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
         else SETTINGS["transcription"]["intervals_per_task"]
     )
     # the independent reference: direct transcription from the initial solution
-    tr = transcribe(planner, intervals=intervals, method=SETTINGS["transcription"]["method"], initial=initial)
+    with step(f"direct transcription, {intervals} intervals per task (the reference)"):
+        tr = transcribe(planner, intervals=intervals, method=SETTINGS["transcription"]["method"], initial=initial)
     # the search (its start: a separate, coarse transcription, also from the initial solution)
     t_search = time.perf_counter()
     st = SETTINGS["start"]
-    coarse = transcribe(planner, intervals=st["intervals_per_task"], method=st["method"], initial=initial)
-    powell = dict(SETTINGS["powell"])
-    if quick:
-        powell["maxfev"] = SETTINGS["quick"]["powell_maxfev"]
-    result = planner.optimize(start=coarse, progress=False, **powell)
+    with step("search: coarse transcription, arcs fitted through it, Powell in node coordinates"):
+        coarse = transcribe(planner, intervals=st["intervals_per_task"], method=st["method"], initial=initial)
+        powell = dict(SETTINGS["powell"])
+        if quick:
+            powell["maxfev"] = SETTINGS["quick"]["powell_maxfev"]
+        result = planner.optimize(start=coarse, **powell)
     search_wall = time.perf_counter() - t_search
     final = result.plan
     # the same search from the gradient-projection start (no transcription anywhere)
-    gen = dict(SETTINGS["generic_start"])
-    if quick:
-        gen.update(rounds=SETTINGS["quick"]["generic_rounds"], maxfev=SETTINGS["quick"]["generic_maxfev"])
-    generic = planner.optimize(coordinates=SETTINGS["powell"]["coordinates"], progress=False, **gen)
+    where = "in this process" if pending is None else "in a second process, started with the experiment"
+    with step(f"search from the gradient-projection start ({where})"):
+        if pending is None:
+            generic = generic_search(quick, planner)
+        else:
+            generic = pending.result()
+            generic = dataclasses.replace(generic, plan=planner.evaluate(generic.parameters), initial_plan=initial)
     rel = (final.total_cost - tr.cost) / tr.cost
     verdict = _verdict(rel)
     rel_generic = (generic.plan.total_cost - tr.cost) / tr.cost
@@ -397,4 +439,4 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
     return metrics
 
 
-__all__ = ["AGREEMENT", "SETTINGS", "initial_configuration", "make_planner", "run"]
+__all__ = ["AGREEMENT", "SETTINGS", "generic_search", "initial_configuration", "make_planner", "run"]

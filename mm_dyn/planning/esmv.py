@@ -109,15 +109,18 @@ class PlanningModel:
         self.phi = 2
         self.qk_template = np.asarray(q0, dtype=float)[kin_idx].copy()
         self._qk = self.qk_template.copy()
-        self.k = int(robot.constraint.no_slip_base_rows(0.0).shape[0])
-        self._ix: dict[tuple[int, ...], tuple[np.ndarray, np.ndarray]] = {}
+        # G_b(φ) = R(φ) G_b(0): the platform-frame rows, rotated by the heading (see no_slip)
+        self._G_body = np.array(robot.constraint.no_slip_base_rows(0.0), dtype=float)
+        self.k = int(self._G_body.shape[0])
+        self._ix: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
         self._v = np.zeros(self.kin.n)
 
     def _index(self, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        key = tuple(int(r) for r in rows)
-        if key not in self._ix:
-            self._ix[key] = np.ix_(np.asarray(key, dtype=int), self.planned)
-        return self._ix[key]
+        key = np.asarray(rows, dtype=np.int64).tobytes()  # cheap: this runs twice per right-hand side
+        ix = self._ix.get(key)
+        if ix is None:
+            ix = self._ix[key] = np.ix_(np.frombuffer(key, dtype=np.int64).copy(), self.planned)
+        return ix
 
     def qk(self, q: np.ndarray) -> np.ndarray:
         """Kinematic coordinates q_k ∈ R^{n_k} of planned coordinates q (the others from q0)."""
@@ -161,9 +164,15 @@ class PlanningModel:
         G = np.zeros((self.k, self.n))
         dG = np.zeros((self.k, self.n))
         if self.k:
-            cons = self.robot.constraint
-            G[:, :3] = cons.no_slip_base_rows(phi)
-            dG[:, :3] = cons.no_slip_base_rows_derivative(phi)
+            # the rows rotated in closed form (as PlatformConstraint.no_slip_base_rows does), with
+            # scalar math: this runs at every right-hand side of the planner
+            c, s = math.cos(phi), math.sin(phi)
+            gx, gy = self._G_body[:, 0], self._G_body[:, 1]
+            G[:, 0] = c * gx - s * gy
+            G[:, 1] = s * gx + c * gy
+            G[:, 2] = self._G_body[:, 2]
+            dG[:, 0] = -s * gx - c * gy
+            dG[:, 1] = c * gx - s * gy
         return G, dG
 
 

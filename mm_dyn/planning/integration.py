@@ -162,6 +162,9 @@ _DP_A = (
     (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84),
 )
 _DP_E = (71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40)
+# the tableau as arrays: a stage's increment is one small matrix product over the stored stages
+_DP_A_ROWS = tuple(np.array(row, dtype=float) for row in _DP_A)
+_DP_E_ROW = np.array(_DP_E, dtype=float)
 
 #: Largest |q'| (planned coordinates, [m/s] or [rad/s]) before a plan counts as diverged.
 SPEED_LIMIT = 100.0
@@ -254,12 +257,17 @@ def integrate_task_adaptive(
     n, i_c, i_l, i_v = pk.n, pk.i_c, pk.i_l, pk.i_v
     ne = pk.n_err
 
+    last: list[Geometry | None] = [None]  # the geometry of the latest stage, reused after an accepted step
+
     def f(tt: float, yy: np.ndarray, g: Geometry | None = None) -> tuple[np.ndarray, Stage]:
         qq = yy[:n]
-        st = system.stage(g if g is not None else system.geometry(tt, qq), yy[i_c:i_l], yy[i_l:i_v], P, el)
+        g = g if g is not None else system.geometry(tt, qq)
+        last[0] = g
+        st = system.stage(g, yy[i_c:i_l], yy[i_l:i_v], P, el)
         return pk.deriv(st, qq), st
 
     samples: list[tuple] = []
+    ks = np.empty((7, pk.size))  # the stages' derivatives
     k1, s1 = f(t, y)
     duration = t_end - t
     h = min(max_step, 0.02 * duration, duration)
@@ -276,18 +284,18 @@ def integrate_task_adaptive(
             h = min(h, t_end - t)
             if t + 1.01 * h >= t_end:
                 h = t_end - t
-            ks = [k1]
+            ks[0] = k1
             try:
                 for j in range(1, 7):
-                    yj = y + h * sum(a * kk for a, kk in zip(_DP_A[j], ks, strict=False) if a != 0.0)
+                    yj = y + h * (_DP_A_ROWS[j] @ ks[:j])
                     kj, sj = f(t + _DP_C[j] * h, yj)
-                    ks.append(kj)
+                    ks[j] = kj
                 ok = True
             except (SingularConfigurationError, FloatingPointError):
                 ok = False
             if ok:
                 y_new = yj  # row 7 of the tableau is the 5th-order solution (FSAL)
-                err_vec = h * sum(e * kk[:ne] for e, kk in zip(_DP_E, ks, strict=True) if e != 0.0)
+                err_vec = h * (_DP_E_ROW @ ks[:, :ne])
                 scale = atol + rtol * np.maximum(np.abs(y[:ne]), np.abs(y_new[:ne]))
                 err = float(np.sqrt(np.mean((err_vec / scale) ** 2)))
                 if not np.isfinite(err):
@@ -308,8 +316,11 @@ def integrate_task_adaptive(
             raise SimulationError(t, f"the cost exceeded {cost_limit:.6g}")
         h_next = h * min(5.0, max(0.2, 0.9 * max(err, 1e-10) ** (-0.2)))
         h = min(h_next, max_step)
-        # re-anchor the self-motion basis when N(q) P has drifted from P
-        g = system.geometry(t, y[:n])
+        # re-anchor the self-motion basis when N(q) P has drifted from P; the last (FSAL) stage
+        # was evaluated at (t, y) already, so its geometry serves unless t was snapped to t_end
+        g = last[0]
+        if g is None or g.t != t or not np.array_equal(g.q, y[:n]):
+            g = system.geometry(t, y[:n])
         B = system.basis(g, P)
         if B.size and np.abs(B - P).max() > 0.05:
             P, R = orthonormal_columns(B)

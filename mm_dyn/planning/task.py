@@ -76,6 +76,8 @@ class Task:
     name: str = ""
     m: int = field(init=False, compare=False)
     _beta: SumCost = field(init=False, repr=False, compare=False)
+    # (start, velocity, t0, zero) of a Task.line path, whose x_d, x_d', x_d'' need no checks per call
+    _line: tuple | None = field(init=False, default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         t0, tf = _finite("t0", self.t0), _finite("tf", self.tf)
@@ -126,6 +128,9 @@ class Task:
 
     def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(x_d, x_d', x_d'') at time t [s]: [m], [m/s], [m/s²], each of shape (m,)."""
+        if self._line is not None:
+            p0, v, t0, zero = self._line
+            return p0 + v * (t - t0), v, zero
         x = self._call("position", self.position, t)
         h = DERIVATIVE_STEP
         if self.velocity is not None:
@@ -188,7 +193,7 @@ class Task:
             raise ShapeError("velocity", p0.shape, v.shape, "start and velocity must have the same length m")
         t0f = _finite("t0", t0)
         zero = np.zeros_like(v)
-        return cls(
+        task = cls(
             t0,
             tf,
             lambda t: p0 + v * (t - t0f),
@@ -196,6 +201,8 @@ class Task:
             lambda t: zero,
             **kwargs,
         )
+        object.__setattr__(task, "_line", (p0, v, t0f, zero))
+        return task
 
 
 __all__ = ["DERIVATIVE_STEP", "PathFunction", "Task"]

@@ -1,0 +1,142 @@
+"""``mm-dyn reproduce all``: the experiments as parallel processes, with a status line every few seconds.
+
+The experiments are independent, so each runs as its own ``mm-dyn reproduce NAME``
+process (at most ``jobs`` at once, the longest first) writing its output to
+``OUT/NAME/log.txt``. While they run, a status line names each one's state and its
+last line of output (the planner's search progress, say), at most every
+:data:`~mm_dyn.progress.LINE_INTERVAL_S` seconds; when one ends, its output (tables,
+verdicts) is printed whole, with the time it took. A failed experiment fails the
+command, after the others have finished.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..progress import LINE_INTERVAL_S
+
+#: Expected order of run times, longest first (an unknown experiment runs after these).
+LONGEST_FIRST: tuple[str, ...] = ("planning", "mpc", "two-step", "sliding-mode", "robustness", "check")
+
+
+@dataclass
+class Job:
+    """One experiment process."""
+
+    name: str
+    argv: list[str]
+    log: Path
+    process: subprocess.Popen | None = None
+    start: float = 0.0
+    wall_time: float | None = None
+    returncode: int | None = None
+    _handle: object = field(default=None, repr=False)
+
+    def last_line(self) -> str:
+        try:
+            text = self.log.read_text(errors="replace")
+        except OSError:
+            return ""
+        lines = [ln.strip() for ln in text.replace("\r", "\n").splitlines() if ln.strip()]
+        return lines[-1][:100] if lines else ""
+
+
+def _command(name: str, out: Path, html: bool, quick: bool) -> list[str]:
+    argv = [sys.executable, "-m", "mm_dyn.cli"]
+    if name == "check":
+        return [*argv, "check", "--out", str(out)]
+    argv += ["reproduce", name, "--out", str(out)]
+    if html:
+        argv.append("--html")
+    if quick:
+        argv.append("--quick")
+    return argv
+
+
+def default_jobs() -> int:
+    """Processes to run at once: the cores this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def run_all(
+    names: Sequence[str], out: Path, *, html: bool = False, quick: bool = False, jobs: int | None = None
+) -> dict[str, float]:
+    """Run the experiments ``names`` (and the model checks, as ``"check"``) in parallel processes.
+
+    Args:
+        names: Experiment names (``mm-dyn reproduce NAME``), or ``"check"`` for ``mm-dyn check``.
+        out: Output directory; experiment ``NAME`` writes to ``out/NAME``.
+        html: Pass ``--html`` to the experiments.
+        quick: Pass ``--quick`` to the experiments.
+        jobs: Processes at once (default: the cores available).
+
+    Returns:
+        Wall time of each experiment [s].
+
+    Raises:
+        SimulationError: one or more experiments failed (their names and logs in the message).
+    """
+    from ..exceptions import SimulationError  # noqa: PLC0415
+
+    jobs = default_jobs() if jobs is None else max(1, int(jobs))
+    order = sorted(names, key=lambda n: LONGEST_FIRST.index(n) if n in LONGEST_FIRST else len(LONGEST_FIRST))
+    env = dict(os.environ, MPLBACKEND=os.environ.get("MPLBACKEND", "Agg"), PYTHONUNBUFFERED="1")
+    pending = []
+    for name in order:
+        target = out / name
+        target.mkdir(parents=True, exist_ok=True)
+        pending.append(Job(name, _command(name, target, html, quick), target / "log.txt"))
+    running: list[Job] = []
+    done: list[Job] = []
+    start = time.perf_counter()
+    last_status = start
+    print(f"running {', '.join(order)} as {min(jobs, len(order))} parallel processes (logs: {out}/NAME/log.txt)")
+    sys.stdout.flush()
+    while pending or running:
+        while pending and len(running) < jobs:
+            job = pending.pop(0)
+            job._handle = open(job.log, "w")  # noqa: SIM115 - closed when the job ends
+            job.process = subprocess.Popen(job.argv, stdout=job._handle, stderr=subprocess.STDOUT, env=env)
+            job.start = time.perf_counter()
+            running.append(job)
+        time.sleep(0.2)
+        for job in list(running):
+            code = job.process.poll()
+            if code is None:
+                continue
+            job.returncode, job.wall_time = code, time.perf_counter() - job.start
+            job._handle.close()
+            running.remove(job)
+            done.append(job)
+            state = "done" if code == 0 else f"FAILED (exit status {code})"
+            print(f"\n== {job.name}: {state} in {job.wall_time:.1f} s ==")
+            print(job.log.read_text(errors="replace").rstrip())
+            sys.stdout.flush()
+        now = time.perf_counter()
+        if running and now - last_status >= LINE_INTERVAL_S:
+            last_status = now
+            parts = [f"{j.name} {now - j.start:.0f} s: {j.last_line() or 'starting'}" for j in running]
+            waiting = f" | waiting: {', '.join(j.name for j in pending)}" if pending else ""
+            print(f"[{now - start:5.0f} s] " + " | ".join(parts) + waiting)
+            sys.stdout.flush()
+    total = time.perf_counter() - start
+    times = {j.name: j.wall_time for j in done}
+    print("\n" + ", ".join(f"{n} {times[n]:.1f} s" for n in order) + f"; all done in {total:.1f} s")
+    failed = [j for j in done if j.returncode != 0]
+    if failed:
+        raise SimulationError(
+            "experiments failed: " + ", ".join(f"{j.name} (see {j.log})" for j in failed),
+        )
+    return times
+
+
+__all__ = ["LONGEST_FIRST", "Job", "default_jobs", "run_all"]
