@@ -1,4 +1,4 @@
-"""Shared helpers of the control experiments (Sections 5.2 and 5.3): metrics, tables, figures, HTML.
+"""What every experiment shares: metrics of closed-loop runs, claims, tables, figures, metrics.json, HTML.
 
 Definitions used in every ``metrics.json``:
 
@@ -42,6 +42,28 @@ def torque_metrics(tau: np.ndarray, names: Sequence[str]) -> dict:
         "tau_rms_Nm": rms(tau),
         "tau_peak_per_input_Nm": {n: float(np.max(np.abs(tau[:, i]))) for i, n in enumerate(names)},
         "tau_rms_per_input_Nm": {n: rms(tau[:, i]) for i, n in enumerate(names)},
+    }
+
+
+def tracking_metrics(ee_error: np.ndarray, trajectory, input_names: Sequence[str]) -> dict:
+    """The figures every closed-loop run reports.
+
+    Args:
+        ee_error: |end-effector position error| at the samples, shape (N,) [m].
+        trajectory: The :class:`~mm_dyn.Trajectory` of the run.
+        input_names: Names of the inputs (the columns of ``trajectory.tau``).
+
+    Returns:
+        ``ee_rms_m``, ``ee_max_m`` [m], the :func:`torque_metrics` [N·m], ``max_slip_m_per_s``
+        (largest |A(q) q'| along the run) and ``wall_time_s`` [s].
+    """
+    slip = trajectory.constraint_violation()
+    return {
+        "ee_rms_m": rms(ee_error),
+        "ee_max_m": vmax(ee_error),
+        **torque_metrics(trajectory.tau, input_names),
+        "max_slip_m_per_s": float(np.abs(slip).max()) if slip.size else 0.0,
+        "wall_time_s": trajectory.wall_time,
     }
 
 
@@ -123,6 +145,15 @@ def pyplot():
     return plt
 
 
+def save_figure(fig, path: Path, dpi: int = 110) -> Path:
+    """Lay out, save as PNG and close a matplotlib figure; returns ``path``."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    fig.clf()
+    pyplot().close(fig)
+    return Path(path)
+
+
 def export_animation(robot, trajectory, path: Path, reference) -> Path | None:
     """Write an HTML animation with mm_dyn.viz; None (with a printed note) where meshcat is missing."""
     from mm_dyn import viz
@@ -141,7 +172,9 @@ __all__ = [
     "print_claims",
     "pyplot",
     "rms",
+    "save_figure",
     "torque_metrics",
+    "tracking_metrics",
     "vmax",
     "write_metrics",
 ]

@@ -26,7 +26,7 @@ import numpy as np
 
 from ..progress import step
 from ..robot import load
-from ._report import export_animation, format_table, pyplot, write_metrics
+from ._report import export_animation, format_table, pyplot, save_figure, write_metrics
 
 #: Choices the paper leaves open (written to metrics.json as "settings").
 SETTINGS: dict = {
@@ -180,10 +180,7 @@ def _figure_motion(robot, plans: list, titles: list[str], path: Path, tasks, not
     fig.suptitle(
         "Double task of Eq. (53): platform path and arm snapshots every 0.5 s (Fig. 3)" + (f"\n{note}" if note else "")
     )
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=120)
 
 
 def _figure_torque(
@@ -203,10 +200,7 @@ def _figure_torque(
     ax.set_title("Torque norm along the double task (Fig. 4)" + (f"\n{note}" if note else ""), fontsize=10)
     ax.grid(True, alpha=0.3)
     ax.legend(loc="center right", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=120)
 
 
 def _verdict(rel: float) -> str:

@@ -42,7 +42,8 @@ from ._report import (
     print_claims,
     pyplot,
     rms,
-    torque_metrics,
+    save_figure,
+    tracking_metrics,
     vmax,
     write_metrics,
 )
@@ -155,10 +156,7 @@ def _figures(name: str, runs: dict, ref, out_dir: Path, plant, phi: np.ndarray) 
         a.set_ylabel("torque [N·m]")
         a.set_title(f"input torques, {labels[c]}")
         a.legend(fontsize=7, ncol=2)
-    fig.tight_layout()
-    p1 = out_dir / f"fig5_{name}.png"
-    fig.savefig(p1, dpi=100)
-    plt.close(fig)
+    p1 = save_figure(fig, out_dir / f"fig5_{name}.png", dpi=100)
     fig, a = plt.subplots(figsize=(8, 4.5))
     s = runs["sliding_mode"]["s"]
     for j, n in enumerate(["x", "y", "phi", "joint1", "joint2", "joint3"]):
@@ -168,10 +166,7 @@ def _figures(name: str, runs: dict, ref, out_dir: Path, plant, phi: np.ndarray) 
     a.set_ylabel("|s_i| / Φ_i [-]")
     a.set_title(f"{name}: sliding variables relative to the boundary layer")
     a.legend(fontsize=7, ncol=2)
-    fig.tight_layout()
-    p2 = out_dir / f"sliding_surface_{name}.png"
-    fig.savefig(p2, dpi=100)
-    plt.close(fig)
+    p2 = save_figure(fig, out_dir / f"sliding_surface_{name}.png", dpi=100)
     return [p1.name, p2.name]
 
 
@@ -223,16 +218,13 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
             ee_des = np.array([plant.end_effector_position(q) for q in q_des])
             ee_err = np.linalg.norm(traj.ee_position - ee_des, axis=1)
             m = {
-                "ee_rms_m": rms(ee_err),
-                "ee_max_m": vmax(ee_err),
+                **tracking_metrics(ee_err, traj, plant.input_names),
                 "platform_position_rms_m": rms(q_err[:, :2]),
                 "platform_position_max_m": vmax(q_err[:, :2]),
                 "joint_rms": {n: rms(q_err[:, j]) for j, n in enumerate(coord)},
                 "joint_max": {n: vmax(q_err[:, j]) for j, n in enumerate(coord)},
                 "joint_units": {n: ("m" if n in ("platform_x", "platform_y") else "rad") for n in coord},
                 "arm_joint_rms_rad": rms(q_err[:, 3:]),
-                **torque_metrics(traj.tau, plant.input_names),
-                "wall_time_s": traj.wall_time,
             }
             run_data = {"traj": traj, "q_error": q_err, "ee_error": ee_err, "metrics": m}
             if cname == "sliding_mode":

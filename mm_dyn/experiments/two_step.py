@@ -36,7 +36,8 @@ from ._report import (
     print_claims,
     pyplot,
     rms,
-    torque_metrics,
+    save_figure,
+    tracking_metrics,
     vmax,
     write_metrics,
 )
@@ -236,11 +237,7 @@ def _figure(task: Task, runs: dict, out_dir: Path, robot) -> Path:
     a.set_ylabel("torque [N·m]")
     a.set_title("input torques (full solid, decoupled dotted)")
     a.legend(fontsize=6, ncol=2)
-    fig.tight_layout()
-    path = out_dir / f"fig6_{task.name}.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, out_dir / f"fig6_{task.name}.png", dpi=110)
 
 
 def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
@@ -278,14 +275,11 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
             ee_err = np.linalg.norm(traj.ee_position[:, :2] - task.desired_ee(traj.t), axis=1)
             y_err = _output_errors(ctrl, traj)
             m = {
-                "ee_rms_m": rms(ee_err),
-                "ee_max_m": vmax(ee_err),
+                **tracking_metrics(ee_err, traj, robot.input_names),
                 "output_rms_m": rms(y_err),
                 "output_max_m": vmax(y_err),
                 "set_point_rms_m": rms(y_err[:, :2]),
                 "arm_end_point_rms_m": rms(y_err[:, 2:]),
-                **torque_metrics(traj.tau, robot.input_names),
-                "wall_time_s": traj.wall_time,
             }
             runs[model] = {"traj": traj, "ee_error": ee_err, "output_error": y_err, "metrics": m}
             rows.append(

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -36,7 +36,7 @@ from ._kinematics import is_planar
 from .esmv import PlanningModel, TaskSystem, orthonormal_columns
 from .integration import TaskRun, integrate_task, integrate_task_adaptive
 from .plan import Plan, PlanningResult, assemble_plan
-from .search import SEARCH_COORDINATES
+from .search import SEARCH_COORDINATES, PowellSearch
 from .task import Task
 
 #: Integrators of the planner.
@@ -49,7 +49,7 @@ _START_OPTIONS = "'zero', 'gradient-projection' or a motion (a Plan, a LocalPlan
 START_TOLERANCE = 1e-6
 
 
-class Planner:
+class Planner(PowellSearch):
     """Null-space multi-task motion planner of a mobile manipulator (Section 3, ERRATA's equations).
 
     Args:
@@ -473,96 +473,6 @@ class Planner:
         fit = fit_initial_values(self, ref)
         info.update(fit_residuals=fit.residuals.tolist(), fit_cost=fit.cost)
         return fit.params, info
-
-    def optimize(
-        self,
-        x0=None,
-        *,
-        start: str | object = "zero",
-        coordinates: str = "initial-values",
-        maxiter: int | None = None,
-        maxfev: int | None = None,
-        xtol: float = 1e-3,
-        ftol: float = 1e-6,
-        direc: np.ndarray | None = None,
-        precondition: bool | None = None,
-        rounds: int = 1,
-        round_tol: float = 1e-4,
-        step: float = 0.1,
-        hessian_step: float = 1e-3,
-        penalty: float | None = None,
-        progress: bool | None = None,
-        callback: Callable[[np.ndarray, float], None] | None = None,
-    ) -> PlanningResult:
-        """Search the initial values [c; λ_g](t0) of every segment with Powell's method (scipy.optimize.minimize).
-
-        Every plan the search evaluates is the plan of some initial values (the
-        paper's free parameters): it keeps the path and the no-slip constraint, and
-        its V_o is integrated exactly. What the options change is where the search
-        starts and in which coordinates Powell moves.
-
-        Args:
-            x0: Starting initial values (overrides ``start``).
-            start: Where the search starts (see :meth:`starting_values`): ``"zero"``
-                (default, the paper's), ``"gradient-projection"`` (the arcs fitted through
-                a cheap local plan that descends β), or a motion to fit the arcs through
-                (a coarse :func:`~mm_dyn.planning.transcribe` result, a :class:`Plan`, ...).
-            coordinates: ``"initial-values"`` (default, the paper's): Powell moves
-                [c; λ_g] directly; ``"nodes"``: Powell moves the segment end
-                configurations (:class:`~mm_dyn.planning.shooting.NodeCoordinates`,
-                re-linearised at the best plan every round), which keeps a change of
-                one segment from dragging the later ones along when β is stiff and the
-                task is cut into segments. Linearising costs 2(r+k) + 2(n-m)
-                integrations of every segment per round.
-            maxiter: Powell iterations (sweeps over all directions) per round; ``None``: SciPy's default.
-            maxfev: Plan evaluations per round; ``None``: SciPy's default.
-            xtol, ftol: SciPy's Powell tolerances (line-search step; relative cost decrease).
-            direc: Initial direction set (rows); overrides ``step`` and ``precondition``.
-            precondition: Start each round's Powell from the eigenvectors of a
-                finite-difference Hessian of V_o in the search coordinates, each scaled by
-                min(1, 1/sqrt(|eig|)) (n(n+1)/2 + n + 1 extra evaluations); ``None``: on
-                for ``"initial-values"``, off for ``"nodes"`` (which start from ``step``
-                times the unit vectors).
-            rounds: Powell runs; each after the first restarts from the best plan
-                (re-linearised, or with a new preconditioning Hessian); the rounds stop
-                early once one lowers V_o by less than ``round_tol`` relative.
-            round_tol: Relative decrease below which no further round is run.
-            step: Length of the initial Powell directions in node coordinates [m or rad].
-            hessian_step: Step of the finite-difference Hessian.
-            penalty: Cost returned for initial values whose plan meets a singular
-                configuration or diverges, and the running cost at which a plan
-                evaluation gives up (default: 10·V_o of the initial solution + 1).
-            progress: ``None`` or ``True`` (default): report progress (a tqdm bar on a terminal, a
-                line every few seconds otherwise, :class:`mm_dyn.progress.Progress`); ``False``: silent.
-            callback: Called after each Powell iteration with (initial values of the best plan, V_o).
-
-        Returns:
-            The :class:`PlanningResult`.
-
-        Raises:
-            InvalidArgumentError: an unknown ``start`` or ``coordinates``.
-        """
-        from .search import powell_search
-
-        return powell_search(
-            self,
-            x0=x0,
-            start=start,
-            coordinates=coordinates,
-            maxiter=maxiter,
-            maxfev=maxfev,
-            xtol=xtol,
-            ftol=ftol,
-            direc=direc,
-            precondition=precondition,
-            rounds=rounds,
-            round_tol=round_tol,
-            step=step,
-            hessian_step=hessian_step,
-            penalty=penalty,
-            progress=progress,
-            callback=callback,
-        )
 
 
 __all__ = ["INTEGRATORS", "SEARCH_COORDINATES", "START_TOLERANCE", "Plan", "Planner", "PlanningResult"]

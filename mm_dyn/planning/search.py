@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -20,149 +19,197 @@ from ..exceptions import InvalidArgumentError, MmDynError
 from ..progress import Progress
 from .plan import PlanningResult
 
-if TYPE_CHECKING:
-    from .planner import Planner
-
 #: Coordinates in which :meth:`Planner.optimize` lets Powell move.
 SEARCH_COORDINATES: tuple[str, ...] = ("nodes", "initial-values")
 
 
-def powell_search(
-    planner: Planner,
-    x0=None,
-    *,
-    start: str | object = "zero",
-    coordinates: str = "initial-values",
-    maxiter: int | None = None,
-    maxfev: int | None = None,
-    xtol: float = 1e-3,
-    ftol: float = 1e-6,
-    direc: np.ndarray | None = None,
-    precondition: bool | None = None,
-    rounds: int = 1,
-    round_tol: float = 1e-4,
-    step: float = 0.1,
-    hessian_step: float = 1e-3,
-    penalty: float | None = None,
-    progress: bool | None = None,
-    callback: Callable[[np.ndarray, float], None] | None = None,
-) -> PlanningResult:
-    """Search the initial values of every segment with Powell's method: see :meth:`Planner.optimize`."""
-    from scipy.optimize import minimize
+class PowellSearch:
+    """:meth:`optimize`, the search of :class:`~mm_dyn.planning.Planner` (a mixin: it calls the planner's
+    :meth:`~mm_dyn.planning.Planner.starting_values`, ``cost``, ``evaluate`` and ``_integrate``)."""
 
-    from .shooting import NodeCoordinates
+    def optimize(
+        self,
+        x0=None,
+        *,
+        start: str | object = "zero",
+        coordinates: str = "initial-values",
+        maxiter: int | None = None,
+        maxfev: int | None = None,
+        xtol: float = 1e-3,
+        ftol: float = 1e-6,
+        direc: np.ndarray | None = None,
+        precondition: bool | None = None,
+        rounds: int = 1,
+        round_tol: float = 1e-4,
+        step: float = 0.1,
+        hessian_step: float = 1e-3,
+        penalty: float | None = None,
+        progress: bool | None = None,
+        callback: Callable[[np.ndarray, float], None] | None = None,
+    ) -> PlanningResult:
+        """Search the initial values [c; λ_g](t0) of every segment with Powell's method (scipy.optimize.minimize).
 
-    if coordinates not in SEARCH_COORDINATES:
-        raise InvalidArgumentError("coordinates", coordinates, f"one of {SEARCH_COORDINATES}")
-    start_time = time.perf_counter()
-    initial_plan = planner.evaluate_pseudoinverse()
-    if x0 is None:
-        x0, info = planner.starting_values(start)
-    else:
-        x0, info = as_vector("x0", x0, planner.n_parameters), {"start": "x0"}
-    info["coordinates"] = coordinates
-    try:
-        v_start = planner.cost(x0)
-    except MmDynError:
-        v_start = math.inf
-    v_init = min(v_start, initial_plan.total_cost)
-    if penalty is None:
-        penalty = 10.0 * abs(initial_plan.total_cost) + 1.0
-    if precondition is None:
-        precondition = coordinates == "initial-values"
-    bar = Progress("Powell search", unit="plan", enabled=progress)
-    bar.update(0, V_o=v_init)
-    best_x = np.array(x0, dtype=float)
-    state = {"evals": 0, "failed": 0, "best": v_start if math.isfinite(v_start) else math.inf, "x": best_x}
-    history: list[float] = [v_init]
-    current: dict = {"coordinates": None}
+        Every plan the search evaluates is the plan of some initial values (the
+        paper's free parameters): it keeps the path and the no-slip constraint, and
+        its V_o is integrated exactly. What the options change is where the search
+        starts and in which coordinates Powell moves.
 
-    def objective(z: np.ndarray) -> float:
-        state["evals"] += 1
-        try:
-            with np.errstate(over="ignore", invalid="ignore"):
-                runs, _, used = planner._integrate(
-                    z, record=False, cost_limit=penalty, coordinates=current["coordinates"]
-                )
-            val = float(sum(r.cost for r in runs))
-        except MmDynError:
-            val, used = math.inf, None
-        if not math.isfinite(val):
-            state["failed"] += 1
-            val = penalty
-        elif val < state["best"]:
-            state["best"], state["x"] = val, used
-        bar.update(1, V_o=state["best"])
-        return val
+        Args:
+            x0: Starting initial values (overrides ``start``).
+            start: Where the search starts (see :meth:`starting_values`): ``"zero"``
+                (default, the paper's), ``"gradient-projection"`` (the arcs fitted through
+                a cheap local plan that descends β), or a motion to fit the arcs through
+                (a coarse :func:`~mm_dyn.planning.transcribe` result, a :class:`Plan`, ...).
+            coordinates: ``"initial-values"`` (default, the paper's): Powell moves
+                [c; λ_g] directly; ``"nodes"``: Powell moves the segment end
+                configurations (:class:`~mm_dyn.planning.shooting.NodeCoordinates`,
+                re-linearised at the best plan every round), which keeps a change of
+                one segment from dragging the later ones along when β is stiff and the
+                task is cut into segments. Linearising costs 2(r+k) + 2(n-m)
+                integrations of every segment per round.
+            maxiter: Powell iterations (sweeps over all directions) per round; ``None``: SciPy's default.
+            maxfev: Plan evaluations per round; ``None``: SciPy's default.
+            xtol, ftol: SciPy's Powell tolerances (line-search step; relative cost decrease).
+            direc: Initial direction set (rows); overrides ``step`` and ``precondition``.
+            precondition: Start each round's Powell from the eigenvectors of a
+                finite-difference Hessian of V_o in the search coordinates, each scaled by
+                min(1, 1/sqrt(|eig|)) (n(n+1)/2 + n + 1 extra evaluations); ``None``: on
+                for ``"initial-values"``, off for ``"nodes"`` (which start from ``step``
+                times the unit vectors).
+            rounds: Powell runs; each after the first restarts from the best plan
+                (re-linearised, or with a new preconditioning Hessian); the rounds stop
+                early once one lowers V_o by less than ``round_tol`` relative.
+            round_tol: Relative decrease below which no further round is run.
+            step: Length of the initial Powell directions in node coordinates [m or rad].
+            hessian_step: Step of the finite-difference Hessian.
+            penalty: Cost returned for initial values whose plan meets a singular
+                configuration or diverges, and the running cost at which a plan
+                evaluation gives up (default: 10·V_o of the initial solution + 1).
+            progress: ``None`` or ``True`` (default): report progress (a tqdm bar on a terminal, a
+                line every few seconds otherwise, :class:`mm_dyn.progress.Progress`); ``False``: silent.
+            callback: Called after each Powell iteration with (initial values of the best plan, V_o).
 
-    def cb(xk: np.ndarray) -> None:
-        history.append(state["best"])
-        bar.update(0, iteration=len(history) - 1, V_o=state["best"])
-        if callback is not None:
-            callback(np.array(state["x"]), state["best"])
+        Returns:
+            The :class:`PlanningResult`.
 
-    nit, success, message = 0, False, ""
-    round_info: list[dict] = []
-    for _ in range(max(1, int(rounds))):
-        v_before = state["best"]
-        options: dict = {"xtol": xtol, "ftol": ftol}
-        if maxiter is not None:
-            options["maxiter"] = int(maxiter)
-        if maxfev is not None:
-            options["maxfev"] = int(maxfev)
-        if coordinates == "nodes":
-            try:
-                current["coordinates"] = NodeCoordinates.linearize(planner, state["x"])
-            except MmDynError:
-                current["coordinates"] = None  # the best plan cannot be linearised: raw initial values
-            z0 = np.zeros(planner.n_parameters) if current["coordinates"] is not None else np.array(state["x"])
-            rinfo = {
-                "coordinates": "nodes" if current["coordinates"] is not None else "initial-values",
-                "condition": None
-                if current["coordinates"] is None
-                else [float(c) for c in current["coordinates"].condition],
-            }
+        Raises:
+            InvalidArgumentError: an unknown ``start`` or ``coordinates``.
+        """
+        from scipy.optimize import minimize
+
+        from .shooting import NodeCoordinates  # noqa: PLC0415 - shooting imports the planner
+
+        if coordinates not in SEARCH_COORDINATES:
+            raise InvalidArgumentError("coordinates", coordinates, f"one of {SEARCH_COORDINATES}")
+        start_time = time.perf_counter()
+        initial_plan = self.evaluate_pseudoinverse()
+        if x0 is None:
+            x0, info = self.starting_values(start)
         else:
-            z0 = np.array(state["x"])
-            rinfo = {"coordinates": "initial-values"}
-        if direc is not None:
-            options["direc"] = np.asarray(direc, dtype=float)
-        elif precondition:
-            d = _preconditioned_directions(objective, z0, hessian_step, penalty)
-            if d is not None:
-                options["direc"] = d
-        if "direc" not in options and rinfo["coordinates"] == "nodes":
-            options["direc"] = step * np.eye(planner.n_parameters)
-        objective(z0)
-        evals_before = state["evals"]
-        res = minimize(objective, z0, method="Powell", options=options, callback=cb)
-        nit += int(res.nit)
-        success, message = bool(res.success), str(res.message)
-        rinfo.update(start_cost=v_before, final_cost=state["best"], evaluations=state["evals"] - evals_before)
-        round_info.append(rinfo)
-        if not math.isfinite(v_before) or v_before - state["best"] <= round_tol * abs(v_before):
-            break
-    bar.close()
-    info["rounds"] = round_info
-    x_best = np.array(state["x"], dtype=float)
-    plan = planner.evaluate(x_best)
-    return PlanningResult(
-        initial_cost=initial_plan.total_cost,
-        start_cost=v_start,
-        final_cost=plan.total_cost,
-        evaluations=state["evals"],
-        iterations=nit,
-        wall_time=time.perf_counter() - start_time,
-        plan=plan,
-        initial_plan=initial_plan,
-        parameters=x_best,
-        initial_parameters=np.array(x0),
-        history=history,
-        success=success,
-        message=message,
-        failed_evaluations=state["failed"],
-        info=info,
-    )
+            x0, info = as_vector("x0", x0, self.n_parameters), {"start": "x0"}
+        info["coordinates"] = coordinates
+        try:
+            v_start = self.cost(x0)
+        except MmDynError:
+            v_start = math.inf
+        v_init = min(v_start, initial_plan.total_cost)
+        if penalty is None:
+            penalty = 10.0 * abs(initial_plan.total_cost) + 1.0
+        if precondition is None:
+            precondition = coordinates == "initial-values"
+        bar = Progress("Powell search", unit="plan", enabled=progress)
+        bar.update(0, V_o=v_init)
+        best_x = np.array(x0, dtype=float)
+        state = {"evals": 0, "failed": 0, "best": v_start if math.isfinite(v_start) else math.inf, "x": best_x}
+        history: list[float] = [v_init]
+        current: dict = {"coordinates": None}
+
+        def objective(z: np.ndarray) -> float:
+            state["evals"] += 1
+            try:
+                with np.errstate(over="ignore", invalid="ignore"):
+                    runs, _, used = self._integrate(
+                        z, record=False, cost_limit=penalty, coordinates=current["coordinates"]
+                    )
+                val = float(sum(r.cost for r in runs))
+            except MmDynError:
+                val, used = math.inf, None
+            if not math.isfinite(val):
+                state["failed"] += 1
+                val = penalty
+            elif val < state["best"]:
+                state["best"], state["x"] = val, used
+            bar.update(1, V_o=state["best"])
+            return val
+
+        def cb(xk: np.ndarray) -> None:
+            history.append(state["best"])
+            bar.update(0, iteration=len(history) - 1, V_o=state["best"])
+            if callback is not None:
+                callback(np.array(state["x"]), state["best"])
+
+        nit, success, message = 0, False, ""
+        round_info: list[dict] = []
+        for _ in range(max(1, int(rounds))):
+            v_before = state["best"]
+            options: dict = {"xtol": xtol, "ftol": ftol}
+            if maxiter is not None:
+                options["maxiter"] = int(maxiter)
+            if maxfev is not None:
+                options["maxfev"] = int(maxfev)
+            if coordinates == "nodes":
+                try:
+                    current["coordinates"] = NodeCoordinates.linearize(self, state["x"])
+                except MmDynError:
+                    current["coordinates"] = None  # the best plan cannot be linearised: raw initial values
+                z0 = np.zeros(self.n_parameters) if current["coordinates"] is not None else np.array(state["x"])
+                rinfo = {
+                    "coordinates": "nodes" if current["coordinates"] is not None else "initial-values",
+                    "condition": None
+                    if current["coordinates"] is None
+                    else [float(c) for c in current["coordinates"].condition],
+                }
+            else:
+                z0 = np.array(state["x"])
+                rinfo = {"coordinates": "initial-values"}
+            if direc is not None:
+                options["direc"] = np.asarray(direc, dtype=float)
+            elif precondition:
+                d = _preconditioned_directions(objective, z0, hessian_step, penalty)
+                if d is not None:
+                    options["direc"] = d
+            if "direc" not in options and rinfo["coordinates"] == "nodes":
+                options["direc"] = step * np.eye(self.n_parameters)
+            objective(z0)
+            evals_before = state["evals"]
+            res = minimize(objective, z0, method="Powell", options=options, callback=cb)
+            nit += int(res.nit)
+            success, message = bool(res.success), str(res.message)
+            rinfo.update(start_cost=v_before, final_cost=state["best"], evaluations=state["evals"] - evals_before)
+            round_info.append(rinfo)
+            if not math.isfinite(v_before) or v_before - state["best"] <= round_tol * abs(v_before):
+                break
+        bar.close()
+        info["rounds"] = round_info
+        x_best = np.array(state["x"], dtype=float)
+        plan = self.evaluate(x_best)
+        return PlanningResult(
+            initial_cost=initial_plan.total_cost,
+            start_cost=v_start,
+            final_cost=plan.total_cost,
+            evaluations=state["evals"],
+            iterations=nit,
+            wall_time=time.perf_counter() - start_time,
+            plan=plan,
+            initial_plan=initial_plan,
+            parameters=x_best,
+            initial_parameters=np.array(x0),
+            history=history,
+            success=success,
+            message=message,
+            failed_evaluations=state["failed"],
+            info=info,
+        )
 
 
 def _preconditioned_directions(fun, x: np.ndarray, h: float, penalty: float) -> np.ndarray | None:
@@ -188,4 +235,4 @@ def _preconditioned_directions(fun, x: np.ndarray, h: float, penalty: float) -> 
     return (V * scale).T
 
 
-__all__ = ["SEARCH_COORDINATES", "powell_search"]
+__all__ = ["SEARCH_COORDINATES", "PowellSearch"]
