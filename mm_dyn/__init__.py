@@ -10,7 +10,8 @@ controller::
     vdot = robot.forward_dynamics(q, v, tau=[0.0, 0.0, 0.0, 0.0])
 """
 
-from .constraints import PlatformConstraint, ResolvedWheel
+from .bundled import bundled_robots, example_robot_data_urdf, urdf_directory
+from .constraints import MimicJoint, PlatformConstraint, ResolvedCaster, ResolvedWheel
 from .dynamics import MODEL_VARIANTS, PartitionedDynamics, ReducedDynamics
 from .exceptions import (
     FrameNotFoundError,
@@ -27,18 +28,22 @@ from .exceptions import (
     URDFError,
     WheelError,
 )
-from .platforms import DifferentialDrive, Omnidirectional, Platform, Wheel
-from .robot import MobileManipulator, bundled_robots, compose, example_robot_data_urdf, load, urdf_directory
+from .loading import compose, load
+from .platforms import Caster, DifferentialDrive, Mecanum, Omnidirectional, Platform, Wheel
+from .robot import MobileManipulator
 from .simulation import Trajectory, simulate
 
 __version__ = "0.1.0"
 
 __all__ = [
     "MODEL_VARIANTS",
+    "Caster",
     "DifferentialDrive",
     "FrameNotFoundError",
     "InvalidArgumentError",
     "JointNotFoundError",
+    "Mecanum",
+    "MimicJoint",
     "MmDynError",
     "MobileManipulator",
     "ModelVariantError",
@@ -49,6 +54,7 @@ __all__ = [
     "PlatformConstraint",
     "PlatformError",
     "ReducedDynamics",
+    "ResolvedCaster",
     "ResolvedWheel",
     "ShapeError",
     "SimulationError",

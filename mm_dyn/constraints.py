@@ -1,25 +1,39 @@
 """The Pfaffian constraint A(q) q' = 0 of a wheeled platform and its null-space basis F(q).
 
-See :mod:`mm_dyn.platforms` for the wheel model. This module turns a platform
+See :mod:`mm_dyn.platforms` for the wheel models. This module turns a platform
 specification and a Pinocchio model into:
 
-- :meth:`PlatformConstraint.matrix`: A(q) ∈ R^{k×n} from frame Jacobians at any q
+- :meth:`PlatformConstraint.matrix`: A(q) ∈ R^{k×n} from joint Jacobians at any q
   (independent rows only: a conventional wheel pair on one axle forbids the
-  lateral slip twice, and the duplicate row is dropped);
-- :meth:`PlatformConstraint.basis`: F(q) ∈ R^{n×nv} by coordinate partitioning,
-  with F[independent, :] = I, so that the reduced velocity is v = q'[independent];
-- :meth:`PlatformConstraint.basis_derivative`: F'(q, v) = dF/dt along q' = F v.
+  lateral slip twice, and the duplicate row is dropped). Besides the wheels'
+  and casters' contact rows, A holds one row per URDF ``<mimic>`` joint,
+  q'_mimic - m q'_primary = 0;
+- :meth:`PlatformConstraint.matrix_partials`: ∂A/∂q_i ∈ R^{n×k×n}, exact (from
+  Pinocchio's Jacobian time variation, which is linear in q': ∂A/∂q_i = Ȧ(q, e_i));
+- :meth:`PlatformConstraint.basis_at`: F(q) ∈ R^{n×nv} by coordinate partitioning,
+  with F[independent, :] = I, so that the reduced velocity is v = q'[independent],
+  and F[dependent, :] = -A_d⁻¹ A_i;
+- :meth:`PlatformConstraint.basis_dot`: F'(q, q') with F'[dependent] = -A_d⁻¹ Ȧ F
+  (from A F = 0), and :meth:`PlatformConstraint.basis_partials`: ∂F/∂q_i =
+  -A_d⁻¹ (∂A/∂q_i) F on the dependent rows.
+
+When every wheel is bolted to the platform body (no casters) the constraint is
+constant in the platform frame (:attr:`PlatformConstraint.platform_frame_constant`):
+F depends on the heading phi alone, F(phi) = F_k + cos(phi) F_c + sin(phi) F_s,
+and F'v = phi' ∂F/∂phi v. With casters, F depends on the caster swivel angles
+too and only the general path above holds.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
-from .exceptions import PlatformError, WheelError
+from .exceptions import PlatformError, SingularConfigurationError, WheelError
 from .platforms import Platform
 
 #: Indices of the platform's planar pose (x, y, phi) in q and q'.
@@ -31,6 +45,9 @@ def _skew(w: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
 
 
+_SKEW_Z = _skew(_Z)
+
+
 @dataclass(frozen=True)
 class ResolvedWheel:
     """A wheel after resolution against the model.
@@ -39,10 +56,11 @@ class ResolvedWheel:
         joint: Joint name.
         joint_id: Pinocchio joint index.
         index: Index of the wheel angle in q (and of its speed in q').
-        kind: ``"conventional"`` or ``"omni"``.
+        kind: ``"conventional"``, ``"omni"`` or ``"swedish"``.
         radius: Radius [m].
         center_in_platform: Wheel centre in the platform frame [m], shape (3,).
         axis_in_platform: Unit spin axis in the platform frame, shape (3,).
+        roller_angle: Roller angle γ [rad] (None for a conventional wheel).
     """
 
     joint: str
@@ -52,12 +70,69 @@ class ResolvedWheel:
     radius: float
     center_in_platform: np.ndarray
     axis_in_platform: np.ndarray
+    roller_angle: float | None = None
 
     @property
     def track_direction(self) -> np.ndarray:
         """Unit rolling direction t = z × a in the platform frame."""
         t = np.cross(_Z, self.axis_in_platform)
         return t / np.linalg.norm(t)
+
+    @property
+    def roller_axis(self) -> np.ndarray | None:
+        """Axis u = cos γ a + sin γ t of the roller in contact, in the platform frame (None if conventional)."""
+        if self.roller_angle is None:
+            return None
+        g = self.roller_angle
+        return math.cos(g) * self.axis_in_platform + math.sin(g) * self.track_direction
+
+
+@dataclass(frozen=True)
+class ResolvedCaster:
+    """A castor wheel after resolution against the model.
+
+    Attributes:
+        swivel: Swivel joint name.
+        swivel_id: Its Pinocchio joint index.
+        swivel_index: Index of the swivel angle in q.
+        wheel: Wheel joint name.
+        wheel_id: Its Pinocchio joint index.
+        wheel_index: Index of the wheel angle in q.
+        radius: Wheel radius [m].
+        trail: Horizontal distance from the swivel axis to the contact point [m].
+        actuated: Whether both joints are inputs.
+    """
+
+    swivel: str
+    swivel_id: int
+    swivel_index: int
+    wheel: str
+    wheel_id: int
+    wheel_index: int
+    radius: float
+    trail: float
+    actuated: bool
+
+
+@dataclass(frozen=True)
+class MimicJoint:
+    """A URDF ``<mimic>`` joint: q_joint = multiplier · q_primary + offset.
+
+    Attributes:
+        joint: Mimicking joint name.
+        index: Its index in q.
+        primary: Name of the joint it mimics.
+        primary_index: Index of that joint in q.
+        multiplier: m [-].
+        offset: Offset [rad or m].
+    """
+
+    joint: str
+    index: int
+    primary: str
+    primary_index: int
+    multiplier: float
+    offset: float
 
 
 class PlatformConstraint:
@@ -67,49 +142,85 @@ class PlatformConstraint:
         model: Pinocchio model whose joints 1-3 are the planar base (x, y, phi).
         platform: The platform specification.
         wheels: The resolved wheels (same order as ``platform.wheels``).
+        casters: The resolved casters.
+        mimics: The mimic joints.
+        to_pin: Map from minimal coordinates q to Pinocchio's configuration
+            (needed by the q-based methods); identity if None.
+
+    Attributes:
+        platform_frame_constant: True when every contact is bolted to the
+            platform body (no casters), so that A is constant in the platform
+            frame and F depends on phi alone (the fast paths); False otherwise.
+        k: Number of independent rows of A.
+        nv: Number of reduced velocities.
+        dependent_indices, independent_indices: Coordinate partition of q'.
+        row_indices: Rows of the full stack kept in A.
     """
 
-    def __init__(self, model: pin.Model, platform: Platform, wheels: list[ResolvedWheel]) -> None:
+    def __init__(
+        self,
+        model: pin.Model,
+        platform: Platform,
+        wheels: list[ResolvedWheel],
+        casters: Sequence[ResolvedCaster] = (),
+        mimics: Sequence[MimicJoint] = (),
+        to_pin: Callable[[np.ndarray], np.ndarray] | None = None,
+    ) -> None:
         self.platform = platform
         self.wheels = tuple(wheels)
+        self.casters = tuple(casters)
+        self.mimics = tuple(mimics)
         self._model = model
         self._data = model.createData()  # joint quantities only: frames added later do not matter
+        self._to_pin = to_pin if to_pin is not None else (lambda q: q)
         n = model.nv
         self.n = n
-        platform_idx = list(BASE) + [w.index for w in wheels]
+        self.platform_frame_constant = not self.casters
+        caster_idx = [i for c in self.casters for i in (c.swivel_index, c.wheel_index)]
+        platform_idx = list(BASE) + [w.index for w in wheels] + caster_idx
         self.platform_indices = np.array(platform_idx, dtype=int)
-        # Rows at phi = 0, where world and platform axes coincide.
+        #: coordinates A may depend on: the heading and the caster swivel angles
+        self.configuration_indices = np.array([2] + [c.swivel_index for c in self.casters], dtype=int)
         q0 = pin.neutral(model)
         rows = self._all_rows(q0)
-        if rows.shape[0]:
-            off = np.delete(rows, self.platform_indices, axis=1)
+        n_contact = self._n_contact_rows
+        if n_contact:
+            off = np.delete(rows[:n_contact], self.platform_indices, axis=1)
             if np.abs(off).max(initial=0.0) > 1e-9:
                 raise WheelError(
-                    ",".join(platform.wheel_names),
-                    "the wheels' contact velocity depends on joints other than the platform pose and "
-                    "the wheels themselves; wheels must be mounted on the platform body",
+                    ",".join(platform.wheel_names + platform.caster_joint_names),
+                    "the contact velocity depends on joints other than the platform pose, the wheels and the "
+                    "casters; wheels must be mounted on the platform body (casters on their swivel joint)",
                 )
-        sub = rows[:, self.platform_indices]
-        keep = _independent_rows(sub)
+        self._check_fixed_axles(rows)
+        keep = _independent_rows(rows)
         self.row_indices = keep
         self.k = len(keep)
-        a_body = sub[keep]
-        n_p = len(platform_idx)
+        rows = rows[keep]
         if platform.independent == "wheels":
-            indep_local = list(range(3, n_p))
-            dep_local = [0, 1, 2]
+            dep = list(BASE)
         else:
-            indep_local = [0, 1, 2]
-            dep_local = list(range(3, n_p))
-        if len(dep_local) != self.k:
+            dep = [w.index for w in wheels]
+        dep += caster_idx + [m.index for m in self.mimics]
+        dep = np.array(dep, dtype=int)
+        if len(dep) != self.k:
+            n_p = len(platform_idx)
+            extra = 2 * len(self.casters) + len(self.mimics)
             raise PlatformError(
                 f"{type(platform).__name__} with wheels {list(platform.wheel_names)}: the wheels give "
-                f"{self.k} independent constraints on {n_p} platform coordinates, so the platform has "
-                f"{n_p - self.k} degrees of freedom, but {len(indep_local)} independent coordinates "
-                f"({platform.independent}) were expected; check the wheel kinds ('conventional' or 'omni') "
-                "and their placement"
+                f"{self.k - extra} independent constraints on {n_p - 2 * len(self.casters)} platform coordinates, "
+                f"so the platform has {n_p - self.k + len(self.mimics)} degrees of freedom, but "
+                f"{n_p - len(dep) + len(self.mimics)} were expected (reduced velocity: {platform.independent}); "
+                "check the wheel kinds ('conventional', 'omni', 'swedish') and their placement, or choose another "
+                "platform class (DifferentialDrive: two conventional wheels on one axle; Omnidirectional or "
+                "Mecanum: Swedish wheels)"
             )
-        a_dep = a_body[:, dep_local]
+        self.dependent_indices = dep
+        self._dep = dep
+        indep = np.setdiff1d(np.arange(n), dep)
+        self.independent_indices = indep
+        self.nv = len(indep)
+        a_dep = rows[:, dep]
         cond = np.linalg.cond(a_dep) if self.k else 1.0
         if not np.isfinite(cond) or cond > 1e10:
             raise PlatformError(
@@ -117,61 +228,129 @@ class PlatformConstraint:
                 "the wheel placement does not determine the "
                 + ("platform velocity from the wheel speeds" if platform.independent == "wheels" else "wheel speeds")
             )
-        # N: dependent velocities (base ones expressed in the platform frame) per unit independent velocity.
-        self._N = -np.linalg.solve(a_dep, a_body[:, indep_local]) if self.k else np.zeros((0, 3))
-        self.dependent_indices = self.platform_indices[dep_local]
-        indep = np.setdiff1d(np.arange(n), self.dependent_indices)
-        self.independent_indices = indep
-        self.nv = len(indep)
-        self._F0 = np.zeros((n, self.nv))
-        self._F0[indep, np.arange(self.nv)] = 1.0
-        self._indep_cols = np.searchsorted(indep, self.platform_indices[indep_local])
-        self._dep = self.dependent_indices
-        # Wheel-free form for kinematic planning: eliminating the wheel speeds from
-        # A_b nu_b + A_w q'_w = 0 leaves G_b nu_b = 0 with G_b = U^T A_b, U spanning the
-        # left null space of A_w; the wheel speeds are then q'_w = -A_w^+ A_b nu_b.
+        # Wheel-free form for kinematic planning (bolted wheels only): eliminating the wheel speeds from
+        # A_b nu_b + A_w q'_w = 0 leaves G_b nu_b = 0 with G_b = U^T A_b, U spanning the left null
+        # space of A_w; the wheel speeds are then q'_w = -A_w^+ A_b nu_b.
+        wheel_rows = self._all_rows(q0)[: self._n_wheel_rows]
+        w_cols = [w.index for w in wheels]
+        wk = _independent_rows(wheel_rows) if len(wheel_rows) else np.zeros(0, dtype=int)
+        a_b, a_w = wheel_rows[wk][:, list(BASE)], wheel_rows[wk][:, w_cols]
         n_w = len(wheels)
-        a_b, a_w = a_body[:, :3], a_body[:, 3:]
-        if self.k and n_w:
+        if len(wk) and n_w:
             u, sv, _ = np.linalg.svd(a_w)
             rank_w = int(np.sum(sv > 1e-9 * max(1.0, sv.max())))
             self._G_body = u[:, rank_w:].T @ a_b
             self._W = -np.linalg.pinv(a_w) @ a_b
         else:
-            self._G_body = a_b.copy() if self.k else np.zeros((0, 3))
+            self._G_body = a_b.copy() if len(wk) else np.zeros((0, 3))
             self._W = np.zeros((n_w, 3))
         self.k_kinematic = self._G_body.shape[0]
-        # F(phi) is linear in (cos phi, sin phi): F = F_k + c F_c + s F_s
-        f0, f90, f180 = (self._basis_explicit(a) for a in (0.0, math.pi / 2, math.pi))
-        self._Fk = 0.5 * (f0 + f180)
-        self._Fc = 0.5 * (f0 - f180)
-        self._Fs = f90 - self._Fk
+        if self.platform_frame_constant:
+            # F(phi) is linear in (cos phi, sin phi): F = F_k + c F_c + s F_s
+            f0, f90, f180 = (self._basis_general(self._q_at_heading(q0, a)) for a in (0.0, math.pi / 2, math.pi))
+            self._Fk = 0.5 * (f0 + f180)
+            self._Fc = 0.5 * (f0 - f180)
+            self._Fs = f90 - self._Fk
+
+    def _q_at_heading(self, q0_pin: np.ndarray, phi: float) -> np.ndarray:
+        q = q0_pin.copy()
+        jm = self._model.joints[3]
+        q[jm.idx_q] = phi
+        return q
 
     # -- the general, geometric constraint ---------------------------------------------------
-    def _all_rows(self, q_pin: np.ndarray) -> np.ndarray:
+    def _check_fixed_axles(self, rows: np.ndarray) -> None:
+        """Fixed wheels whose axles do not meet in one point leave the platform no motion (skid steer)."""
+        fixed = [i for i, w in enumerate(self.wheels) if w.kind == "conventional"]
+        if len(fixed) < 2:
+            return
+        lateral = np.array([rows[self._lateral_row[i]][list(BASE)] for i in fixed])
+        rank = np.linalg.matrix_rank(lateral, tol=1e-9 * max(1.0, np.abs(lateral).max()))
+        if rank >= 3:
+            names = [self.wheels[i].joint for i in fixed]
+            raise PlatformError(
+                f"the fixed (conventional) wheels {names} have axles that do not meet in one point (for example "
+                "two or more fixed wheels per side on different axles, a skid-steer base), so no motion of the "
+                "platform rolls without slipping: such a base only turns by skidding, which mm-dyn's rolling "
+                "model does not describe. Name one wheel per side, e.g. DifferentialDrive(left_wheel=..., "
+                "right_wheel=...) with the wheels of one axle, and pass the other wheel joints in "
+                "passive_joints=[...] (they then roll freely and carry no constraint) or locked_joints=[...]"
+            )
+        if rank == 2 and self.platform.independent == "wheels" and len(fixed) > 2:
+            names = [self.wheels[i].joint for i in fixed]
+            raise PlatformError(
+                f"the fixed wheels {names} have axles that meet in one point only: the platform can only turn "
+                "about it; a differential drive needs its fixed wheels on one axle"
+            )
+
+    def _all_rows(self, q_pin: np.ndarray, qdot: np.ndarray | None = None):
+        """Stacked rows (contacts, then mimic joints) at q_pin; with qdot also their time derivative."""
         model, data = self._model, self._data
-        pin.computeJointJacobians(model, data, q_pin)
-        rows = []
-        for w in self.wheels:
-            J = pin.getJointJacobian(model, data, w.joint_id, pin.LOCAL_WORLD_ALIGNED)
-            axis = J[3:, w.index].copy()
+        if qdot is None:
+            pin.computeJointJacobians(model, data, q_pin)
+        else:
+            pin.computeJointJacobiansTimeVariation(model, data, q_pin, qdot)
+        rows, drows = [], []
+        lateral: dict[int, int] = {}
+
+        def contact(jid: int, idx: int, radius: float, name: str):
+            J = pin.getJointJacobian(model, data, jid, pin.LOCAL_WORLD_ALIGNED)
+            axis = J[3:, idx].copy()
             nrm = np.linalg.norm(axis)
             axis /= nrm
             if abs(axis[2]) > 1e-6:
                 raise WheelError(
-                    w.joint,
-                    f"its axis {np.round(axis, 6)} is not horizontal; a wheel must spin about a horizontal axle",
+                    name, f"its axis {np.round(axis, 6)} is not horizontal; a wheel must spin about a horizontal axle"
                 )
-            Jc = J[:3] + w.radius * _skew(_Z) @ J[3:]
+            Jc = J[:3] + radius * (_SKEW_Z @ J[3:])
+            if qdot is None:
+                return axis, Jc, None, None
+            dJ = pin.getJointJacobianTimeVariation(model, data, jid, pin.LOCAL_WORLD_ALIGNED)
+            daxis = dJ[3:, idx] / nrm
+            daxis = daxis - axis * (axis @ daxis)
+            dJc = dJ[:3] + radius * (_SKEW_Z @ dJ[3:])
+            return axis, Jc, daxis, dJc
+
+        for i, w in enumerate(self.wheels):
+            axis, Jc, daxis, dJc = contact(w.joint_id, w.index, w.radius, w.joint)
             t = np.cross(_Z, axis)
-            t /= np.linalg.norm(t)
-            rows.append(t @ Jc)
+            dt = None if daxis is None else np.cross(_Z, daxis)
             if w.kind == "conventional":
-                rows.append(axis @ Jc)
-        return np.array(rows).reshape(len(rows), self.n)
+                dirs = [(t, dt), (axis, daxis)]
+                lateral[i] = len(rows) + 1
+            else:
+                c, s = math.cos(w.roller_angle), math.sin(w.roller_angle)
+                u = c * axis + s * t
+                du = None if daxis is None else c * daxis + s * dt
+                dirs = [(u, du)]
+            for d, dd in dirs:
+                rows.append(d @ Jc)
+                if dd is not None:
+                    drows.append(dd @ Jc + d @ dJc)
+        self._n_wheel_rows = len(rows)
+        for c in self.casters:
+            axis, Jc, daxis, dJc = contact(c.wheel_id, c.wheel_index, c.radius, c.wheel)
+            t = np.cross(_Z, axis)
+            dt = None if daxis is None else np.cross(_Z, daxis)
+            for d, dd in ((t, dt), (axis, daxis)):
+                rows.append(d @ Jc)
+                if dd is not None:
+                    drows.append(dd @ Jc + d @ dJc)
+        self._n_contact_rows = len(rows)
+        self._lateral_row = lateral
+        for m in self.mimics:
+            r = np.zeros(self.n)
+            r[m.index] = 1.0
+            r[m.primary_index] = -m.multiplier
+            rows.append(r)
+            drows.append(np.zeros(self.n))
+        A = np.array(rows).reshape(len(rows), self.n)
+        if qdot is None:
+            return A
+        return A, np.array(drows).reshape(len(rows), self.n)
 
     def matrix(self, q_pin: np.ndarray) -> np.ndarray:
-        """A(q) ∈ R^{k×n}: independent rows of the wheels' no-slip constraints.
+        """A(q) ∈ R^{k×n}: independent rows of the no-slip (and mimic) constraints.
 
         Computed from Pinocchio joint Jacobians at ``q_pin`` (Pinocchio's
         configuration), not from the platform-frame shortcut used by
@@ -179,42 +358,114 @@ class PlatformConstraint:
         """
         return self._all_rows(q_pin)[self.row_indices]
 
+    def matrix_dot(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+        """Ȧ(q, q') = Σ_i ∂A/∂q_i q'_i ∈ R^{k×n} [1/s], exact, at minimal coordinates q."""
+        _, dA = self._all_rows(self._to_pin(q), qdot)
+        return dA[self.row_indices]
+
+    def matrix_partials(self, q: np.ndarray) -> np.ndarray:
+        """∂A/∂q_i ∈ R^{n×k×n}: entry [i] is the derivative of A along q_i (exact).
+
+        A depends on the heading and the caster swivel angles only
+        (:attr:`configuration_indices`); the other entries are zero.
+        """
+        out = np.zeros((self.n, self.k, self.n))
+        qp = self._to_pin(q)
+        for i in self.configuration_indices:
+            e = np.zeros(self.n)
+            e[i] = 1.0
+            out[i] = self._all_rows(qp, e)[1][self.row_indices]
+        return out
+
     # -- the coordinate-partitioning basis ----------------------------------------------------
-    def _basis_explicit(self, phi: float) -> np.ndarray:
-        F = self._F0.copy()
+    def _solve_dependent(self, A: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        a_dep = A[:, self._dep]
+        try:
+            return np.linalg.solve(a_dep, rhs)
+        except np.linalg.LinAlgError as exc:
+            raise SingularConfigurationError(
+                "the constraint block A_d of the dependent coordinates", np.inf, "a caster at a singular angle"
+            ) from exc
+
+    def _basis_general(self, q_pin: np.ndarray) -> np.ndarray:
+        A = self.matrix(q_pin)
+        F = np.zeros((self.n, self.nv))
+        F[self.independent_indices, np.arange(self.nv)] = 1.0
         if self.k:
-            c, s = np.cos(phi), np.sin(phi)
-            N = self._N
-            blk = np.empty_like(N)
-            if self.platform.independent == "wheels":
-                # q'_base = R~(phi) N q'_wheels
-                blk[0] = c * N[0] - s * N[1]
-                blk[1] = s * N[0] + c * N[1]
-                blk[2] = N[2]
-            else:
-                # q'_wheels = N R~(phi)^T q'_base
-                blk[:, 0] = c * N[:, 0] - s * N[:, 1]
-                blk[:, 1] = s * N[:, 0] + c * N[:, 1]
-                blk[:, 2] = N[:, 2]
-            F[np.ix_(self._dep, self._indep_cols)] = blk
+            F[self._dep] = -self._solve_dependent(A, A[:, self.independent_indices])
         return F
 
-    def basis(self, phi: float) -> np.ndarray:
-        """F(q) ∈ R^{n×nv}, a basis of the null space of A(q); depends on phi [rad] alone.
+    def basis(self, phi) -> np.ndarray:
+        """F(q) ∈ R^{n×nv}, a basis of the null space of A(q).
 
-        F(phi) = F_k + cos(phi) F_c + sin(phi) F_s with constant F_k, F_c, F_s.
+        Args:
+            phi: The heading [rad] when :attr:`platform_frame_constant` (then
+                F(phi) = F_k + cos(phi) F_c + sin(phi) F_s with constant F_k, F_c,
+                F_s), or the minimal coordinates q, shape (n,) (any platform).
         """
-        return self._Fk + math.cos(phi) * self._Fc + math.sin(phi) * self._Fs
+        if np.ndim(phi) == 0:
+            if not self.platform_frame_constant:
+                raise PlatformError(
+                    "with casters F depends on the caster swivel angles, not on the heading alone: "
+                    "pass the minimal coordinates q (constraint.basis(q)) or use robot.F(q)"
+                )
+            return self._Fk + math.cos(phi) * self._Fc + math.sin(phi) * self._Fs
+        return self.basis_at(np.asarray(phi, dtype=float))
+
+    def basis_at(self, q: np.ndarray) -> np.ndarray:
+        """F(q) ∈ R^{n×nv} at minimal coordinates q (fast path when :attr:`platform_frame_constant`)."""
+        if self.platform_frame_constant:
+            phi = q[2]
+            return self._Fk + math.cos(phi) * self._Fc + math.sin(phi) * self._Fs
+        return self._basis_general(self._to_pin(q))
 
     def basis_derivative(self, phi: float, phi_dot: float) -> np.ndarray:
-        """F'(q, q') = phi' dF/dphi ∈ R^{n×nv} [1/s]."""
+        """F'(q, q') = phi' dF/dphi ∈ R^{n×nv} [1/s] (only when :attr:`platform_frame_constant`)."""
+        if not self.platform_frame_constant:
+            raise PlatformError("with casters F' is not a phi' term alone: use constraint.basis_dot(q, qdot)")
         return (phi_dot * math.cos(phi)) * self._Fs - (phi_dot * math.sin(phi)) * self._Fc
 
+    def basis_dot(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+        """F'(q, q') ∈ R^{n×nv} [1/s]: F'[dependent] = -A_d⁻¹ Ȧ F, F'[independent] = 0 (exact)."""
+        if self.platform_frame_constant:
+            return self.basis_derivative(q[2], qdot[2])
+        qp = self._to_pin(q)
+        A, dA = self._all_rows(qp, qdot)
+        A, dA = A[self.row_indices], dA[self.row_indices]
+        F = np.zeros((self.n, self.nv))
+        F[self.independent_indices, np.arange(self.nv)] = 1.0
+        F[self._dep] = -self._solve_dependent(A, A[:, self.independent_indices])
+        out = np.zeros((self.n, self.nv))
+        out[self._dep] = -self._solve_dependent(A, dA @ F)
+        return out
+
+    def basis_partials(self, q: np.ndarray) -> np.ndarray:
+        """∂F/∂q_i ∈ R^{n×n×nv}: entry [i] is the derivative of F along q_i (exact).
+
+        By the chain rule on A F = 0 with F[independent] = I:
+        ∂F/∂q_i [dependent] = -A_d⁻¹ (∂A/∂q_i) F. Nonzero only for i in
+        :attr:`configuration_indices`; with :attr:`platform_frame_constant` only
+        for i = 2, where it is cos(phi) F_s - sin(phi) F_c.
+        """
+        out = np.zeros((self.n, self.n, self.nv))
+        if self.platform_frame_constant:
+            phi = q[2]
+            out[2] = math.cos(phi) * self._Fs - math.sin(phi) * self._Fc
+            return out
+        qp = self._to_pin(q)
+        A = self.matrix(qp)
+        F = self._basis_general(qp)
+        dA = self.matrix_partials(q)
+        for i in self.configuration_indices:
+            out[i, self._dep] = -self._solve_dependent(A, dA[i] @ F)
+        return out
+
+    # -- wheel-free (kinematic) form ------------------------------------------------------------
     def no_slip_base_rows(self, phi: float) -> np.ndarray:
         """G_b(phi) ∈ R^{k_g×3}: constraints on (x', y', phi') alone, wheels eliminated.
 
         One row (the lateral no-slip of Eq. 5, up to scale) for a differential drive,
-        none for an omnidirectional platform.
+        none for an omnidirectional platform. Casters do not restrict the base.
         """
         c, s = np.cos(phi), np.sin(phi)
         G = self._G_body

@@ -208,6 +208,12 @@ class DynamicsMixin:
         self._E_rows = self.input_indices
         # Fast path of the full model (see _body_frame_model): nu = Ñ mu, with Ñ = F(phi = 0)
         # constant and mu = v with its base part (if any) rotated into the platform frame.
+        # It holds only when the constraint is constant in the platform frame (no casters);
+        # otherwise the full model takes the general path (_reduced).
+        self._fast = self.constraint.platform_frame_constant
+        if not self._fast:
+            self._kron = None
+            return
         self._body_model = _body_frame_model(m)
         self._body_data = self._body_model.createData()
         self._N = np.ascontiguousarray(self.constraint.basis(0.0))
@@ -229,7 +235,8 @@ class DynamicsMixin:
             W[nv2:, n2 + self.n :] = self._S_body
             self._kron = W
             self._nv2 = nv2
-        self._block = self._kron is None and not self._base_in_v
+        only_base_dependent = set(self.constraint.dependent_indices.tolist()) <= set(range(3))
+        self._block = self._kron is None and not self._base_in_v and only_base_dependent
         self._N_base = np.ascontiguousarray(self._N[:3])
         self._N_base_T = np.ascontiguousarray(self._N_base.T)
 
@@ -341,10 +348,9 @@ class DynamicsMixin:
 
     def _reduced(self, q: np.ndarray, v: np.ndarray, variant: str) -> ReducedDynamics:
         cons = self.constraint
-        phi = q[2]
-        F = cons.basis(phi)
+        F = cons.basis_at(q)
         qdot = F @ v
-        Fdv = cons.basis_derivative(phi, qdot[2]) @ v
+        Fdv = cons.basis_dot(q, qdot) @ v
         qp = self._to_pin(q)
         M, h = self._variant_terms(qp, qdot, variant)
         MF = M @ F
@@ -377,10 +383,16 @@ class DynamicsMixin:
             q = self._check_q(q)
             v = self._check_v(v)
             tau = self._check_tau(tau)
-        if model == "full":
-            out = self._fd_full(q, v, tau)
-        else:
-            out = self._reduced(q, v, self._check_variant(model)).forward(tau)
+        try:
+            if model == "full" and self._fast:
+                out = self._fd_full(q, v, tau)
+            else:
+                out = self._reduced(q, v, self._check_variant(model)).forward(tau)
+        except ValueError:  # math.cos(inf): name the argument instead of "math domain error"
+            self._check_q(q)
+            self._check_v(v)
+            self._check_tau(tau)
+            raise
         if not math.isfinite(out @ out):
             # NaN/inf propagate to the result: name the argument that carried them.
             self._check_q(q)
@@ -439,6 +451,9 @@ class DynamicsMixin:
 
     def _qdot_vdot(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q', v') of the full model at (q, v, tau): the right-hand side of the simulation."""
+        if not self._fast:
+            r = self._reduced(q, v, "full")
+            return r.qdot, r.forward(tau)
         phi = q[2]
         c, s = math.cos(phi), math.sin(phi)
         mu, nu, mudot = self._mudot(q, v, tau, c, s)
@@ -474,9 +489,9 @@ class DynamicsMixin:
         """C_r = Fᵀ (M F' + C F) ∈ R^{nv×nv}, with K' - 2 C_r skew-symmetric (ERRATA)."""
         q = self._check_q(q)
         v = self._check_v(v)
-        F = self.constraint.basis(q[2])
+        F = self.constraint.basis_at(q)
         qdot = F @ v
-        Fd = self.constraint.basis_derivative(q[2], qdot[2])
+        Fd = self.constraint.basis_dot(q, qdot)
         qp = self._to_pin(q)
         M = pin.crba(self.model, self.data, qp).copy()
         C = pin.computeCoriolisMatrix(self.model, self.data, qp, qdot)

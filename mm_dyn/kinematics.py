@@ -15,6 +15,7 @@ import numpy as np
 import pinocchio as pin
 
 from .exceptions import FrameNotFoundError
+from .urdf_model import find_frame
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -26,9 +27,10 @@ class KinematicsMixin:
         """Pinocchio index of a frame (default: the end effector)."""
         if frame is None:
             return self.ee_frame_id
-        if not isinstance(frame, str) or not self.model.existFrame(frame):
+        fid = find_frame(self.model, frame)
+        if fid is None:
             raise FrameNotFoundError(str(frame), [f.name for f in self.model.frames if f.name != "universe"])
-        return self.model.getFrameId(frame)
+        return fid
 
     def transform_frame_to_world(self, q: np.ndarray, frame: str | None = None) -> np.ndarray:
         """Homogeneous transform of a frame to the world, ^wT_frame ∈ R^{4×4} [m] (Eq. 1)."""

@@ -1,178 +1,30 @@
-"""Loading a mobile manipulator from its URDF: :func:`load`, :func:`compose`, :class:`MobileManipulator`.
+"""The :class:`MobileManipulator`: Pinocchio model, minimal coordinates, constraints, dynamics.
 
-The user-facing configuration is the paper's minimal coordinates
-
-.. math:: q = [x, y, \\varphi, \\ldots] \\in \\mathbb{R}^n
-
-the platform pose (x, y [m], phi [rad]) followed by every joint of the URDF in
-Pinocchio's order (wheel angles and arm joints, one float each, [m] or [rad]).
-Its time derivative q' is Pinocchio's velocity vector, so Jacobians and mass
-matrices from Pinocchio are taken with respect to q directly. Pinocchio's own
-configuration differs only for continuous joints, stored there as (cos, sin):
-:meth:`MobileManipulator.to_pinocchio` converts.
+Build one with :func:`mm_dyn.load` or :func:`mm_dyn.compose` (:mod:`mm_dyn.loading`);
+the coordinates are described in :mod:`mm_dyn.coordinates`, the wheel model in
+:mod:`mm_dyn.platforms` and :mod:`mm_dyn.constraints`, the dynamics in
+:mod:`mm_dyn.dynamics`.
 """
 
 from __future__ import annotations
 
-import os
 from collections.abc import Sequence
-from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
 from ._validation import as_positive, as_vector
-from .constraints import BASE, PlatformConstraint, ResolvedWheel
-from .dynamics import MODEL_VARIANTS, DynamicsMixin
-from .exceptions import (
-    FrameNotFoundError,
-    InvalidArgumentError,
-    JointNotFoundError,
-    UnknownRobotError,
-    URDFError,
-    WheelError,
-)
+from .constraints import BASE, MimicJoint, PlatformConstraint, ResolvedCaster, ResolvedWheel
+from .coordinates import CoordinatesMixin
+from .dynamics import DynamicsMixin
+from .exceptions import FrameNotFoundError, InvalidArgumentError, JointNotFoundError, URDFError, WheelError
 from .kinematics import KinematicsMixin
-from .platforms import DifferentialDrive, Omnidirectional, Platform, Wheel
-
-BASE_JOINT_NAMES: tuple[str, str, str] = ("platform_x", "platform_y", "platform_yaw")
-PLATFORM_FRAME = "platform"
-
-
-@dataclass(frozen=True)
-class _Bundled:
-    file: str
-    platform: Platform
-    end_effector: str
-    description: str
+from .platforms import Platform
+from .urdf_model import BASE_JOINT_NAMES, PLATFORM_FRAME, MimicSpec, find_frame
+from .wheel_geometry import resolve_wheels
 
 
-BUNDLED: dict[str, _Bundled] = {
-    "planar_2dof": _Bundled(
-        "planar_2dof.urdf",
-        DifferentialDrive("left_wheel_joint", "right_wheel_joint"),
-        "tool",
-        "differential-drive platform and planar 2-link arm (paper Fig. 2)",
-    ),
-    "omni_3dof": _Bundled(
-        "omni_3dof.urdf",
-        Omnidirectional(["wheel1_joint", "wheel2_joint", "wheel3_joint"]),
-        "tool",
-        "omnidirectional platform, 3-DOF arm, Table 1 (estimated) parameters (paper Fig. 1b)",
-    ),
-    "omni_platform": _Bundled(
-        "omni_platform.urdf",
-        Omnidirectional(["wheel1_joint", "wheel2_joint", "wheel3_joint"]),
-        "arm_mount",
-        "the omni_3dof platform alone, to mount an arm on with compose() (frame 'arm_mount')",
-    ),
-    "omni_3dof_real": _Bundled(
-        "omni_3dof_real.urdf",
-        Omnidirectional(["wheel1_joint", "wheel2_joint", "wheel3_joint"]),
-        "tool",
-        "omnidirectional platform, 3-DOF arm, Table 2 (real) parameters",
-    ),
-}
-
-
-def urdf_directory() -> Path:
-    """Directory holding the bundled URDF files."""
-    here = Path(__file__).resolve().parent
-    for cand in (here / "urdf", here.parent / "urdf"):
-        if (cand / "planar_2dof.urdf").is_file():
-            return cand
-    raise URDFError("urdf/", "the bundled robot descriptions are missing from the installation")
-
-
-def bundled_robots() -> tuple[str, ...]:
-    """Names of the bundled robots, for :func:`load`."""
-    return tuple(sorted(BUNDLED))
-
-
-def example_robot_data_urdf(name: str) -> tuple[Path, list[str]]:
-    """Path of an example-robot-data robot's URDF and the package directories of its meshes.
-
-    Args:
-        name: A robot name of example-robot-data, for example ``"tiago"``, ``"ur5"``,
-            ``"panda"``.
-
-    Returns:
-        (urdf_path, package_dirs) for :func:`load` or :func:`compose`.
-    """
-    try:
-        from example_robot_data import robots_loader
-    except ImportError as exc:
-        raise URDFError(name, "example-robot-data is not installed: pip install example-robot-data-loaders") from exc
-    loaders = {k.lower(): v for k, v in robots_loader.ROBOTS.items()} if hasattr(robots_loader, "ROBOTS") else {}
-    loader = loaders.get(name.lower())
-    if loader is None:
-        raise UnknownRobotError(name, sorted(loaders))
-    sub = os.path.join(loader.path, loader.urdf_subpath, loader.urdf_filename)
-    try:
-        model_path = Path(robots_loader.getModelPath(sub))
-    except OSError as exc:
-        raise URDFError(name, f"example-robot-data has no file {sub!r}") from exc
-    return model_path / sub, [str(model_path), str((model_path / "../..").resolve())]
-
-
-def _build_urdf_model(path: Path) -> pin.Model:
-    if path.is_dir():
-        raise URDFError(str(path), "it is a directory, not a URDF file")
-    if not path.is_file():
-        raise URDFError(str(path), "no such file")
-    text = path.read_text(errors="replace")
-    if "<robot" not in text:
-        raise URDFError(str(path), "not a URDF file (no <robot> element)")
-    try:
-        return pin.buildModelFromUrdf(str(path))
-    except (RuntimeError, ValueError) as exc:
-        raise URDFError(str(path), f"Pinocchio's URDF parser failed: {exc}") from exc
-
-
-def _base_model() -> tuple[pin.Model, int]:
-    base = pin.Model()
-    parent = 0
-    for jm, name in zip((pin.JointModelPX(), pin.JointModelPY(), pin.JointModelRZ()), BASE_JOINT_NAMES, strict=True):
-        parent = base.addJoint(parent, jm, pin.SE3.Identity(), name)
-        base.addJointFrame(parent)
-    frame = base.addFrame(
-        pin.Frame(
-            PLATFORM_FRAME, parent, base.getFrameId(BASE_JOINT_NAMES[2]), pin.SE3.Identity(), pin.FrameType.OP_FRAME
-        )
-    )
-    return base, frame
-
-
-def _wheel_radius_from_urdf(path: Path, joint: str) -> float | None:
-    """Radius of the largest cylinder in the wheel link's collision or visual geometry."""
-    import yourdfpy
-
-    try:
-        urdf = yourdfpy.URDF.load(
-            str(path),
-            build_scene_graph=False,
-            load_meshes=False,
-            build_collision_scene_graph=False,
-            load_collision_meshes=False,
-        )
-    except Exception as exc:  # yourdfpy raises many types on malformed files
-        raise URDFError(str(path), f"yourdfpy could not read it: {exc}") from exc
-    j = urdf.joint_map.get(joint)
-    if j is None:
-        return None
-    link = urdf.link_map.get(j.child)
-    if link is None:
-        return None
-    radii = [
-        g.geometry.cylinder.radius
-        for g in list(link.collisions) + list(link.visuals)
-        if g.geometry is not None and g.geometry.cylinder is not None
-    ]
-    return max(radii) if radii else None
-
-
-class MobileManipulator(KinematicsMixin, DynamicsMixin):
+class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin):
     """A mobile manipulator: Pinocchio model, minimal coordinates, constraints, dynamics.
 
     Build one with :func:`load` or :func:`compose`.
@@ -208,6 +60,9 @@ class MobileManipulator(KinematicsMixin, DynamicsMixin):
         visual_builder=None,
         friction: bool = True,
         source: str | None = None,
+        mimics: Sequence[MimicSpec] = (),
+        passive_joints: Sequence[str] = (),
+        locked_joints: dict[str, float] | None = None,
     ) -> None:
         self.name = name
         self.model = model
@@ -216,6 +71,9 @@ class MobileManipulator(KinematicsMixin, DynamicsMixin):
         self.source = source
         self._visual_builder = visual_builder
         self._visual_model = None
+        self._mimic_specs = tuple(mimics)
+        self.passive_joints: tuple[str, ...] = tuple(passive_joints)
+        self.locked_joints: dict[str, float] = dict(locked_joints or {})
         if model.nq == 0 or tuple(model.names[1:4]) != BASE_JOINT_NAMES:
             raise URDFError(name, "the model must start with the planar base joints " + ", ".join(BASE_JOINT_NAMES))
         self._setup_coordinates()
@@ -235,11 +93,14 @@ class MobileManipulator(KinematicsMixin, DynamicsMixin):
             self.name,
             self.model.copy(),
             self.platform,
-            {w.joint: w.radius for w in self.wheels},
+            self._radii(),
             self.end_effector,
             visual_builder=self._visual_builder,
             friction=False,
             source=self.source,
+            mimics=self._mimic_specs,
+            passive_joints=self.passive_joints,
+            locked_joints=self.locked_joints,
         )
 
     def refresh(self) -> None:
@@ -252,7 +113,7 @@ class MobileManipulator(KinematicsMixin, DynamicsMixin):
         """
         damping = self._damping.copy()
         self.data = self.model.createData()
-        self._setup_wheels({w.joint: w.radius for w in self.wheels})
+        self._setup_wheels(self._radii())
         self._setup_dynamics()
         self.damping = damping
 
@@ -310,146 +171,62 @@ class MobileManipulator(KinematicsMixin, DynamicsMixin):
 
     def _index_of_joint(self, name: str, role: str = "joint") -> int:
         if not isinstance(name, str) or name not in self.coordinate_names:
-            if role == "wheel joint" and isinstance(name, str) and self.model.existFrame(name):
-                frame = self.model.frames[self.model.getFrameId(name)]
-                if frame.type == pin.FrameType.FIXED_JOINT:
+            if "wheel" in role and isinstance(name, str) and self.model.existFrame(name, pin.FrameType.FIXED_JOINT):
+                if name not in {f.name for f in self.model.frames if f.type == pin.FrameType.JOINT}:
                     raise WheelError(name, "it is a fixed joint; a wheel must be a revolute or continuous joint")
             raise JointNotFoundError(str(name), self.coordinate_names, role)
         return self.coordinate_names.index(name)
 
+    def _radii(self) -> dict[str, float]:
+        out = {w.joint: w.radius for w in self.wheels}
+        out.update({c.wheel: c.radius for c in self.casters})
+        return out
+
     def _setup_wheels(self, wheel_radii: dict[str, float | None]) -> None:
         m = self.model
-        data = m.createData()
-        q0 = pin.neutral(m)
-        pin.forwardKinematics(m, data, q0)
-        resolved = []
-        yaw_joint = 3
-        for spec in self.platform.wheels:
-            idx = self._index_of_joint(spec.joint, "wheel joint")
-            jid = self._joint_of_index[idx]
-            short = m.joints[jid].shortname()
-            if "Revolute" not in short and not short.startswith("JointModelR"):
-                raise WheelError(spec.joint, f"it is a {short} joint; a wheel must be a revolute or continuous joint")
-            support = [s for s in m.supports[jid] if s not in (0, 1, 2, 3, jid)]
-            if support:
-                raise WheelError(
-                    spec.joint,
-                    "it is carried by joint(s) "
-                    + ", ".join(repr(m.names[s]) for s in support)
-                    + "; wheels must be mounted on the platform body",
-                )
-            radius = spec.radius if spec.radius is not None else wheel_radii.get(spec.joint)
-            if radius is None or not np.isfinite(radius) or radius <= 0:
-                raise WheelError(
-                    spec.joint,
-                    "its radius cannot be read from the URDF (no cylinder geometry on its link); pass it, "
-                    "e.g. DifferentialDrive(left_wheel=..., right_wheel=..., radius=0.1) or Wheel(joint, kind, radius)",
-                )
-            oMw = data.oMi[jid]
-            oMp = data.oMi[yaw_joint]
-            pMw = oMp.actInv(oMw)
-            # spin axis in the platform frame: at q = 0 platform and world axes coincide
-            axis = pin.computeJointJacobian(m, data, q0, jid)[3:, idx]
-            axis = oMp.rotation.T @ (data.oMi[jid].rotation @ axis)
-            axis = axis / np.linalg.norm(axis)
-            if abs(axis[2]) > 1e-6:
-                raise WheelError(
-                    spec.joint, f"its spin axis {np.round(axis, 6).tolist()} in the platform frame is not horizontal"
-                )
-            resolved.append(ResolvedWheel(spec.joint, jid, idx, spec.kind, float(radius), pMw.translation.copy(), axis))
+        resolved, casters = resolve_wheels(m, self.platform, wheel_radii, self._index_of_joint, self._joint_of_index)
         self.wheels: tuple[ResolvedWheel, ...] = tuple(resolved)
+        self.casters: tuple[ResolvedCaster, ...] = tuple(casters)
         self.wheel_names: tuple[str, ...] = tuple(w.joint for w in resolved)
         self.wheel_indices = np.array([w.index for w in resolved], dtype=int)
-        self.platform_indices = np.concatenate([self.base_indices, np.sort(self.wheel_indices)]).astype(int)
+        self.caster_indices = np.array([i for c in casters for i in (c.swivel_index, c.wheel_index)], dtype=int)
+        self.mimic_joints: tuple[MimicJoint, ...] = tuple(
+            MimicJoint(
+                s.joint,
+                self._index_of_joint(s.joint),
+                s.primary,
+                self._index_of_joint(s.primary),
+                s.multiplier,
+                s.offset,
+            )
+            for s in self._mimic_specs
+        )
+        platform_idx = np.concatenate([self.base_indices, np.sort(self.wheel_indices), np.sort(self.caster_indices)])
+        self.platform_indices = platform_idx.astype(int)
         self.arm_indices = np.setdiff1d(np.arange(self.n), self.platform_indices)
-        self.constraint = PlatformConstraint(m, self.platform, resolved)
+        self.constraint = PlatformConstraint(m, self.platform, resolved, casters, self.mimic_joints, self._to_pin)
         self.k = self.constraint.k
         self.independent_indices = self.constraint.independent_indices
         self.nv = self.constraint.nv
         self.reduced_velocity_names = tuple(self.coordinate_names[i] for i in self.independent_indices)
-        if len(resolved) == 0:
-            self.input_indices = np.arange(self.n)
-        else:
-            self.input_indices = np.arange(3, self.n)
+        not_inputs = {m.index for m in self.mimic_joints}
+        not_inputs |= {self._index_of_joint(j) for j in self.passive_joints}
+        not_inputs |= {i for c in casters if not c.actuated for i in (c.swivel_index, c.wheel_index)}
+        if len(resolved) or len(casters):
+            not_inputs |= set(BASE)
+        self.input_indices = np.array([i for i in range(self.n) if i not in not_inputs], dtype=int)
         self.input_names = tuple(self.coordinate_names[i] for i in self.input_indices)
         self.nu = len(self.input_indices)
 
     def _setup_end_effector(self, end_effector: str) -> None:
         m = self.model
         frames = [f.name for f in m.frames]
-        if not isinstance(end_effector, str) or not m.existFrame(end_effector):
+        fid = find_frame(m, end_effector)
+        if fid is None:
             raise FrameNotFoundError(str(end_effector), [f for f in frames if f != "universe"])
         self.end_effector = end_effector
-        self.ee_frame_id = m.getFrameId(end_effector)
-        self.platform_frame_id = m.getFrameId(PLATFORM_FRAME)
-
-    # -- coordinates -----------------------------------------------------------------------
-    def to_pinocchio(self, q: np.ndarray) -> np.ndarray:
-        """Pinocchio configuration of minimal coordinates ``q`` ∈ R^n (continuous joints as (cos, sin))."""
-        q = self._check_q(q)
-        return self._to_pin(q)
-
-    def _to_pin(self, q: np.ndarray) -> np.ndarray:
-        qp = np.empty(self.model.nq)
-        qp[self._plain_q] = q[self._plain_v]
-        if self._has_cont:
-            a = q[self._cont_v]
-            qp[self._cont_q] = np.cos(a)
-            qp[self._cont_q + 1] = np.sin(a)
-        return qp
-
-    def from_pinocchio(self, q_pin: np.ndarray) -> np.ndarray:
-        """Minimal coordinates q ∈ R^n of a Pinocchio configuration (angles of continuous joints in (-pi, pi])."""
-        q_pin = as_vector("q_pin", q_pin, self.model.nq)
-        q = np.empty(self.n)
-        q[self._plain_v] = q_pin[self._plain_q]
-        if self._has_cont:
-            q[self._cont_v] = np.arctan2(q_pin[self._cont_q + 1], q_pin[self._cont_q])
-        return q
-
-    def neutral(self) -> np.ndarray:
-        """The zero configuration q = 0 ∈ R^n (clipped into joint limits)."""
-        return np.clip(np.zeros(self.n), self.lower_limits, self.upper_limits)
-
-    def random_configuration(self, rng: np.random.Generator | int | None = None, base_range: float = 1.0) -> np.ndarray:
-        """A random q ∈ R^n: base x, y uniform in ±``base_range`` [m], angles in their limits or ±pi."""
-        rng = np.random.default_rng(rng)
-        base_range = as_positive("base_range", base_range)
-        lo = np.where(np.isfinite(self.lower_limits), self.lower_limits, -np.pi)
-        hi = np.where(np.isfinite(self.upper_limits), self.upper_limits, np.pi)
-        lo[:2], hi[:2] = -base_range, base_range
-        return rng.uniform(lo, hi)
-
-    def index(self, joint: str) -> int:
-        """Index of a joint's coordinate in q."""
-        return self._index_of_joint(joint)
-
-    def _check_q(self, q) -> np.ndarray:
-        return as_vector(
-            "q", q, self.n, self.coordinate_names, "minimal coordinates: " + ", ".join(self.coordinate_names[:8])
-        )
-
-    def _check_qdot(self, qdot, name: str = "qdot") -> np.ndarray:
-        return as_vector(name, qdot, self.n, self.coordinate_names)
-
-    def _check_v(self, v, name: str = "v") -> np.ndarray:
-        return as_vector(
-            name,
-            v,
-            self.nv,
-            self.reduced_velocity_names,
-            "reduced velocity: " + ", ".join(self.reduced_velocity_names[:8]),
-        )
-
-    def _check_tau(self, tau) -> np.ndarray:
-        return as_vector("tau", tau, self.nu, self.input_names, "inputs: " + ", ".join(self.input_names[:8]))
-
-    def _check_variant(self, model: str) -> str:
-        if model not in MODEL_VARIANTS:
-            from .exceptions import ModelVariantError
-
-            raise ModelVariantError(model, MODEL_VARIANTS)
-        return model
+        self.ee_frame_id = fid
+        self.platform_frame_id = find_frame(m, PLATFORM_FRAME)
 
     # -- constraints -----------------------------------------------------------------------
     def constraint_matrix(self, q: np.ndarray) -> np.ndarray:
@@ -457,17 +234,25 @@ class MobileManipulator(KinematicsMixin, DynamicsMixin):
         q = self._check_q(q)
         return self.constraint.matrix(self._to_pin(q))
 
+    def constraint_matrix_partials(self, q: np.ndarray) -> np.ndarray:
+        """∂A/∂q_i ∈ R^{n×k×n}, exact: entry [i] is the derivative of :meth:`constraint_matrix` along q_i."""
+        return self.constraint.matrix_partials(self._check_q(q))
+
     def F(self, q: np.ndarray) -> np.ndarray:
         """F(q) ∈ R^{n×nv}: q' = F(q) v, a basis of the null space of A(q) (Eq. 10)."""
         q = self._check_q(q)
-        return self.constraint.basis(q[2])
+        return self.constraint.basis_at(q)
 
     def F_dot(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """F'(q, v) ∈ R^{n×nv}: time derivative of F along q' = F v [1/s]."""
         q = self._check_q(q)
         v = self._check_v(v)
-        F = self.constraint.basis(q[2])
-        return self.constraint.basis_derivative(q[2], F[2] @ v)
+        F = self.constraint.basis_at(q)
+        return self.constraint.basis_dot(q, F @ v)
+
+    def F_partials(self, q: np.ndarray) -> np.ndarray:
+        """∂F/∂q_i ∈ R^{n×n×nv}, exact: entry [i] is the derivative of :meth:`F` along q_i."""
+        return self.constraint.basis_partials(self._check_q(q))
 
     def qdot(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """q' = F(q) v ∈ R^n."""
@@ -572,6 +357,16 @@ class MobileManipulator(KinematicsMixin, DynamicsMixin):
         lines.append("  coordinates q: " + ", ".join(self.coordinate_names))
         lines.append("  reduced velocity v: " + ", ".join(self.reduced_velocity_names))
         lines.append("  inputs tau: " + ", ".join(self.input_names))
+        not_inputs = [c for i, c in enumerate(self.coordinate_names) if i not in set(self.input_indices.tolist())]
+        lines.append("  not inputs: " + (", ".join(not_inputs) or "none"))
+        if self.passive_joints:
+            lines.append("  passive joints: " + ", ".join(self.passive_joints))
+        for mj in self.mimic_joints:
+            lines.append(f"  mimic joint {mj.joint} = {mj.multiplier:.4g} * {mj.primary} + {mj.offset:.4g}")
+        if self.locked_joints:
+            shown = ", ".join(f"{k}={v:.4g}" for k, v in list(self.locked_joints.items())[:12])
+            more = f", ... ({len(self.locked_joints)} in all)" if len(self.locked_joints) > 12 else ""
+            lines.append(f"  locked joints: {shown}{more}")
         plat_mass = sum(m.inertias[j].mass for j in range(1, 4))
         wheel_mass = sum(m.inertias[w.joint_id].mass for w in self.wheels)
         total = sum(m.inertias[j].mass for j in range(m.njoints))
@@ -584,6 +379,12 @@ class MobileManipulator(KinematicsMixin, DynamicsMixin):
             lines.append(
                 f"  wheel {w.joint}: {w.kind}, radius {w.radius:.4g} m, centre ({c[0]:.4g}, {c[1]:.4g}, {c[2]:.4g}) m, "
                 f"axle ({w.axis_in_platform[0]:.3g}, {w.axis_in_platform[1]:.3g}, {w.axis_in_platform[2]:.3g})"
+                + (f", roller angle {np.degrees(w.roller_angle):.4g} deg" if w.roller_angle is not None else "")
+            )
+        for c in self.casters:
+            lines.append(
+                f"  caster {c.swivel} / {c.wheel}: {'powered' if c.actuated else 'passive'}, radius {c.radius:.4g} m, "
+                f"trail {c.trail:.4g} m"
             )
         lines.append(f"  end effector: {self.end_effector}")
         return "\n".join(lines)
@@ -602,249 +403,13 @@ class MobileManipulator(KinematicsMixin, DynamicsMixin):
         return self._visual_model
 
 
-def _resolve_source(source: str | os.PathLike) -> tuple[Path, _Bundled | None]:
-    if not isinstance(source, str | os.PathLike):
-        raise InvalidArgumentError("source", source, f"a bundled robot name {list(bundled_robots())} or a URDF path")
-    if isinstance(source, str) and source in BUNDLED:
-        return urdf_directory() / BUNDLED[source].file, BUNDLED[source]
-    path = Path(source)
-    if path.suffix.lower() in (".urdf", ".xml") or path.exists():
-        return path, None
-    raise UnknownRobotError(str(source), bundled_robots())
-
-
-def load(
-    source: str | os.PathLike,
-    platform: Platform | None = None,
-    end_effector: str | None = None,
-    *,
-    package_dirs: Sequence[str] | None = None,
-    friction: bool = True,
-    name: str | None = None,
-) -> MobileManipulator:
-    """Load a mobile manipulator from a bundled name or a URDF file.
-
-    The URDF describes the robot on a fixed base (its root link is the platform
-    body); mm-dyn adds the planar base joints ``platform_x``, ``platform_y``,
-    ``platform_yaw`` under the root link.
-
-    Args:
-        source: A bundled robot name (see :func:`bundled_robots`) or a URDF path.
-        platform: The platform specification, e.g.
-            ``DifferentialDrive(left_wheel="wheel_left_joint", right_wheel="wheel_right_joint")``
-            or ``Omnidirectional(wheels=[...])``. Required for a URDF path.
-        end_effector: Name of the end-effector frame. Required for a URDF path.
-        package_dirs: Directories searched for ``package://`` meshes (visual geometry only).
-        friction: Keep the URDF's viscous joint damping (``<dynamics damping>``).
-        name: Robot name (defaults to the bundled name or the file stem).
-
-    Returns:
-        The :class:`MobileManipulator`.
-
-    Raises:
-        UnknownRobotError: ``source`` is neither a bundled name nor a file.
-        URDFError: the file is missing or malformed, or has joints with more than one DOF.
-        JointNotFoundError, FrameNotFoundError, WheelError: bad wheel or frame names, or a wheel
-            that is not a revolute/continuous joint on the platform body with a horizontal axle.
-        PlatformError: the wheels do not give the platform's expected degrees of freedom.
-        InvalidArgumentError: a missing platform or end effector for a URDF path.
-    """
-    path, bundled = _resolve_source(source)
-    if bundled is not None:
-        platform = bundled.platform if platform is None else platform
-        end_effector = bundled.end_effector if end_effector is None else end_effector
-    if platform is None:
-        raise InvalidArgumentError(
-            "platform",
-            None,
-            "DifferentialDrive(left_wheel=..., right_wheel=...) or Omnidirectional(wheels=[...]) "
-            "for a URDF that is not bundled",
-        )
-    if not isinstance(platform, Platform):
-        raise InvalidArgumentError("platform", platform, "a DifferentialDrive or Omnidirectional instance")
-    if end_effector is None:
-        raise InvalidArgumentError("end_effector", None, "the name of the end-effector frame")
-    urdf_model = _build_urdf_model(path)
-    base, frame = _base_model()
-    model = pin.appendModel(base, urdf_model, frame, pin.SE3.Identity())
-    model.name = name or (str(source) if bundled else path.stem)
-    radii = _radii(path, platform, model)
-    dirs = [*(package_dirs or []), str(path.parent)]
-
-    def visual_builder():
-        return _visual_from_urdf(model, base, frame, [(path, urdf_model, urdf_model, pin.SE3.Identity(), frame)], dirs)
-
-    return MobileManipulator(
-        model.name,
-        model,
-        platform,
-        radii,
-        end_effector,
-        visual_builder=visual_builder,
-        friction=friction,
-        source=str(path),
-    )
-
-
-def _radii(path: Path, platform: Platform, model: pin.Model) -> dict[str, float | None]:
-    radii: dict[str, float | None] = {}
-    for w in platform.wheels:
-        if w.radius is None and model.existJointName(w.joint):
-            radii[w.joint] = _wheel_radius_from_urdf(path, w.joint)
-    return radii
-
-
-def _visual_from_urdf(model, base, frame, parts, dirs) -> pin.GeometryModel:
-    """Visual geometry of base + appended URDF parts, built like the kinematic model.
-
-    Each part is (urdf_path, model_parsed_from_it, model_to_append, placement, mount_frame_id[, prefix]);
-    geometry names that an earlier part already uses get the part's prefix (default ``arm_``).
-    """
-    geom = pin.GeometryModel()
-    combined_model = base
-    for path, parsed, appended, placement, fid, *prefix in parts:
-        try:
-            g = pin.buildGeomFromUrdf(parsed, str(path), pin.GeometryType.VISUAL, package_dirs=dirs)
-        except (RuntimeError, ValueError) as exc:
-            raise URDFError(
-                str(path), f"its visual geometry could not be loaded ({exc}); pass package_dirs=[...]"
-            ) from exc
-        taken = {go.name for go in geom.geometryObjects}
-        for i, go in enumerate(g.geometryObjects):
-            if go.name in taken:  # e.g. the platform's and the arm's base_link_0
-                go.name = (prefix[0] if prefix else "arm_") + go.name
-                g.geometryObjects[i] = go
-        combined_model, geom = pin.appendModel(combined_model, appended, geom, g, fid, placement)
-    return geom
-
-
-def _prefixed(model: pin.Model, prefix: str, names: set[str]) -> pin.Model:
-    """Copy of ``model`` with ``prefix`` before every joint and frame name in ``names``."""
-    out = model.copy()
-    for i, f in enumerate(out.frames):
-        if f.name in names:
-            f.name = prefix + f.name
-            out.frames[i] = f
-    for i in range(out.njoints):
-        if out.names[i] in names:
-            out.names[i] = prefix + out.names[i]
-    return out
-
-
-def compose(
-    platform_urdf: str | os.PathLike,
-    arm_urdf: str | os.PathLike,
-    platform: Platform,
-    end_effector: str,
-    *,
-    mount_frame: str | None = None,
-    placement: pin.SE3 | np.ndarray | None = None,
-    package_dirs: Sequence[str] | None = None,
-    friction: bool = True,
-    name: str | None = None,
-    arm_prefix: str = "arm_",
-) -> MobileManipulator:
-    """Mount an arm URDF on a platform URDF and load the result.
-
-    Args:
-        platform_urdf: Bundled name or URDF path of the platform (with its wheels).
-            With a bundled robot, its own arm stays unless you pass a platform-only file.
-        arm_urdf: URDF path of the arm (its root link is bolted to the mount).
-        platform: Platform specification (wheel joints of ``platform_urdf``).
-        end_effector: End-effector frame of the arm.
-        mount_frame: Frame of the platform URDF where the arm's root goes
-            (default: the platform body).
-        placement: Pose of the arm's root in ``mount_frame``: a ``pin.SE3`` or a
-            4×4 homogeneous matrix [m]. Default identity.
-        package_dirs: Mesh search directories (visual geometry only).
-        friction: Keep URDF damping.
-        name: Robot name.
-        arm_prefix: Prepended to the arm's joint and frame names that the
-            platform already uses (for example both have a ``base_link``).
-            Names that do not clash are kept, so ``end_effector`` is usually the
-            arm's own frame name.
-    """
-    p_path, _ = _resolve_source(platform_urdf)
-    a_path, _ = _resolve_source(arm_urdf)
-    p_model = _build_urdf_model(p_path)
-    a_model = _build_urdf_model(a_path)
-    if placement is None:
-        placement = pin.SE3.Identity()
-    elif not isinstance(placement, pin.SE3):
-        try:
-            arr = np.asarray(placement, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise InvalidArgumentError("placement", placement, "a pin.SE3 or a 4×4 homogeneous matrix") from exc
-        if arr.shape != (4, 4):
-            from .exceptions import ShapeError
-
-            raise ShapeError("placement", (4, 4), arr.shape, "a pin.SE3 or a homogeneous matrix")
-        if not np.isfinite(arr).all():
-            raise InvalidArgumentError("placement", arr, "a finite homogeneous matrix")
-        rot = arr[:3, :3]
-        if (
-            np.abs(rot.T @ rot - np.eye(3)).max() > 1e-9
-            or abs(np.linalg.det(rot) - 1.0) > 1e-9
-            or np.abs(arr[3] - [0, 0, 0, 1]).max() > 0
-        ):
-            raise InvalidArgumentError(
-                "placement", arr, "a rigid transform: orthonormal rotation with det +1, last row [0, 0, 0, 1]"
-            )
-        placement = pin.SE3(rot, arr[:3, 3])
-    base, frame = _base_model()
-    model = pin.appendModel(base, p_model, frame, pin.SE3.Identity())
-    if mount_frame is None:
-        mount_id = frame
-    else:
-        if not model.existFrame(mount_frame):
-            raise FrameNotFoundError(mount_frame, [f.name for f in model.frames if f.name != "universe"])
-        mount_id = model.getFrameId(mount_frame)
-    platform_only = model
-    taken = {f.name for f in platform_only.frames} | set(platform_only.names)
-    clash = ({f.name for f in a_model.frames} | set(a_model.names)) & taken - {"universe"}
-    a_appended = _prefixed(a_model, arm_prefix, clash) if clash else a_model
-    still = ({f.name for f in a_appended.frames} | set(a_appended.names)) & taken - {"universe"}
-    if still:
-        raise URDFError(
-            f"{p_path}+{a_path}",
-            f"the platform and arm descriptions share the names {sorted(still)[:8]} even with "
-            f"arm_prefix={arm_prefix!r}; pass another arm_prefix",
-        )
-    model = pin.appendModel(platform_only, a_appended, mount_id, placement)
-    model.name = name or f"{p_path.stem}+{a_path.stem}"
-    radii = _radii(p_path, platform, model)
-    dirs = [*(package_dirs or []), str(p_path.parent), str(a_path.parent)]
-
-    def visual_builder():
-        return _visual_from_urdf(
-            model,
-            base,
-            frame,
-            [
-                (p_path, p_model, p_model, pin.SE3.Identity(), frame),
-                (a_path, a_model, a_appended, placement, mount_id, arm_prefix),
-            ],
-            dirs,
-        )
-
-    return MobileManipulator(
-        model.name,
-        model,
-        platform,
-        radii,
-        end_effector,
-        visual_builder=visual_builder,
-        friction=friction,
-        source=f"{p_path}+{a_path}",
-    )
-
+# load and compose live in mm_dyn.loading; re-exported here for ``from mm_dyn.robot import load``.
+from .bundled import BUNDLED, bundled_robots, example_robot_data_urdf, urdf_directory  # noqa: E402
+from .loading import compose, load  # noqa: E402
 
 __all__ = [
     "BUNDLED",
-    "DifferentialDrive",
     "MobileManipulator",
-    "Omnidirectional",
-    "Wheel",
     "bundled_robots",
     "compose",
     "example_robot_data_urdf",

@@ -204,7 +204,7 @@ def simulate(
     wall = _time.perf_counter() - start
     if bar is not None:
         bar.close()
-    QD = np.array([cons.basis(Q[i, 2]) @ V[i] for i in range(steps + 1)])
+    QD = np.array([cons.basis_at(Q[i]) @ V[i] for i in range(steps + 1)])
     EE = np.array([plant._placement(Q[i], plant.ee_frame_id).translation.copy() for i in range(steps + 1)])
     return Trajectory(plant, t, Q, V, QD, TAU, EE, wall, info)
 

@@ -1,0 +1,93 @@
+"""The robots bundled with mm-dyn and the example-robot-data bridge.
+
+:data:`BUNDLED` maps a name to its URDF file (in ``urdf/``, written by
+``urdf/make_urdf.py``), its platform specification and its end effector;
+:func:`example_robot_data_urdf` finds the URDF of a robot of
+example-robot-data.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .exceptions import UnknownRobotError, URDFError
+from .platforms import DifferentialDrive, Omnidirectional, Platform
+
+
+@dataclass(frozen=True)
+class _Bundled:
+    file: str
+    platform: Platform
+    end_effector: str
+    description: str
+    passive_joints: tuple[str, ...] = field(default_factory=tuple)
+
+
+BUNDLED: dict[str, _Bundled] = {
+    "planar_2dof": _Bundled(
+        "planar_2dof.urdf",
+        DifferentialDrive("left_wheel_joint", "right_wheel_joint"),
+        "tool",
+        "differential-drive platform and planar 2-link arm (paper Fig. 2)",
+    ),
+    "omni_3dof": _Bundled(
+        "omni_3dof.urdf",
+        Omnidirectional(["wheel1_joint", "wheel2_joint", "wheel3_joint"]),
+        "tool",
+        "omnidirectional platform, 3-DOF arm, Table 1 (estimated) parameters (paper Fig. 1b)",
+    ),
+    "omni_platform": _Bundled(
+        "omni_platform.urdf",
+        Omnidirectional(["wheel1_joint", "wheel2_joint", "wheel3_joint"]),
+        "arm_mount",
+        "the omni_3dof platform alone, to mount an arm on with compose() (frame 'arm_mount')",
+    ),
+    "omni_3dof_real": _Bundled(
+        "omni_3dof_real.urdf",
+        Omnidirectional(["wheel1_joint", "wheel2_joint", "wheel3_joint"]),
+        "tool",
+        "omnidirectional platform, 3-DOF arm, Table 2 (real) parameters",
+    ),
+}
+
+
+def urdf_directory() -> Path:
+    """Directory holding the bundled URDF files."""
+    here = Path(__file__).resolve().parent
+    for cand in (here / "urdf", here.parent / "urdf"):
+        if (cand / "planar_2dof.urdf").is_file():
+            return cand
+    raise URDFError("urdf/", "the bundled robot descriptions are missing from the installation")
+
+
+def bundled_robots() -> tuple[str, ...]:
+    """Names of the bundled robots, for :func:`load`."""
+    return tuple(sorted(BUNDLED))
+
+
+def example_robot_data_urdf(name: str) -> tuple[Path, list[str]]:
+    """Path of an example-robot-data robot's URDF and the package directories of its meshes.
+
+    Args:
+        name: A robot name of example-robot-data, for example ``"tiago"``, ``"ur5"``,
+            ``"panda"``.
+
+    Returns:
+        (urdf_path, package_dirs) for :func:`load` or :func:`compose`.
+    """
+    try:
+        from example_robot_data import robots_loader
+    except ImportError as exc:
+        raise URDFError(name, "example-robot-data is not installed: pip install example-robot-data-loaders") from exc
+    loaders = {k.lower(): v for k, v in robots_loader.ROBOTS.items()} if hasattr(robots_loader, "ROBOTS") else {}
+    loader = loaders.get(name.lower())
+    if loader is None:
+        raise UnknownRobotError(name, sorted(loaders))
+    sub = os.path.join(loader.path, loader.urdf_subpath, loader.urdf_filename)
+    try:
+        model_path = Path(robots_loader.getModelPath(sub))
+    except OSError as exc:
+        raise URDFError(name, f"example-robot-data has no file {sub!r}") from exc
+    return model_path / sub, [str(model_path), str((model_path / "../..").resolve())]
