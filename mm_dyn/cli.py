@@ -11,18 +11,28 @@ from .exceptions import MmDynError
 
 
 def _robot_from_args(args):
-    from .platforms import DifferentialDrive, Omnidirectional  # noqa: PLC0415
+    from .platforms import DifferentialDrive, Mecanum, Omnidirectional  # noqa: PLC0415
     from .robot import BUNDLED, load  # noqa: PLC0415
 
-    if args.robot in BUNDLED and not (args.left_wheel or args.omni_wheels):
-        return load(args.robot, end_effector=args.end_effector)
+    extra = {"locked_joints": args.locked_joint, "passive_joints": args.passive_joint}
+    if args.robot in BUNDLED and not (args.left_wheel or args.omni_wheels or args.mecanum_wheels):
+        return load(args.robot, end_effector=args.end_effector, **extra)
     if args.left_wheel or args.right_wheel:
         platform = DifferentialDrive(args.left_wheel, args.right_wheel, radius=args.wheel_radius)
     elif args.omni_wheels:
         platform = Omnidirectional(args.omni_wheels.split(","), radius=args.wheel_radius)
+    elif args.mecanum_wheels:
+        names = args.mecanum_wheels.split(",")
+        if len(names) != 4:
+            from .exceptions import InvalidArgumentError  # noqa: PLC0415
+
+            raise InvalidArgumentError(
+                "--mecanum-wheels", args.mecanum_wheels, "four joints: front_left,front_right,rear_left,rear_right"
+            )
+        platform = Mecanum(*names, radius=args.wheel_radius)
     else:
         platform = None
-    return load(args.robot, platform=platform, end_effector=args.end_effector, package_dirs=args.package_dir)
+    return load(args.robot, platform=platform, end_effector=args.end_effector, package_dirs=args.package_dir, **extra)
 
 
 def _add_robot_args(p: argparse.ArgumentParser) -> None:
@@ -30,6 +40,15 @@ def _add_robot_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--left-wheel", help="left wheel joint (differential drive)")
     p.add_argument("--right-wheel", help="right wheel joint (differential drive)")
     p.add_argument("--omni-wheels", help="comma-separated omni wheel joints (omnidirectional platform)")
+    p.add_argument(
+        "--mecanum-wheels", help="comma-separated mecanum wheel joints: front_left,front_right,rear_left,rear_right"
+    )
+    p.add_argument(
+        "--locked-joint", action="append", default=None, help="joint name or glob pattern to lock (repeatable)"
+    )
+    p.add_argument(
+        "--passive-joint", action="append", default=None, help="unactuated joint name or pattern (repeatable)"
+    )
     p.add_argument("--wheel-radius", type=float, default=None, help="wheel radius [m] if the URDF has no cylinder")
     p.add_argument("--end-effector", help="end-effector frame")
     p.add_argument("--package-dir", action="append", default=None, help="mesh search directory (repeatable)")

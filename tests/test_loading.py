@@ -101,3 +101,91 @@ def test_forward_dynamics_names_a_non_finite_heading(bad):
             robot.forward_dynamics(q, np.zeros(robot.nv), np.zeros(robot.nu))
         with pytest.raises(mm_dyn.NonFiniteError, match="platform_yaw"):
             robot.forward_dynamics(q, np.zeros(robot.nv), np.zeros(robot.nu), model="no_coupling")
+
+
+def _tiago(**kw):
+    path, dirs = _erd("tiago")
+    return mm_dyn.load(
+        path,
+        mm_dyn.DifferentialDrive("wheel_left_joint", "wheel_right_joint"),
+        "arm_tool_link",
+        package_dirs=dirs,
+        **kw,
+    )
+
+
+def test_locked_hand_is_the_full_model_at_the_locked_angles(rng):
+    """Locked joints (glob pattern, values): M and the tool pose equal the full TIAGo's at those angles."""
+    full = _tiago()
+    locked = _tiago(locked_joints={"hand_*": None, "hand_thumb_abd_joint": 0.3, "torso_lift_joint": 0.2})
+    hand = [n for n in full.coordinate_names if n.startswith("hand_")]
+    assert len(hand) == 36
+    assert locked.n == full.n - 37
+    assert not set(hand) & set(locked.coordinate_names)
+    assert locked.locked_joints["hand_thumb_abd_joint"] == 0.3
+    for _ in range(3):
+        q = locked.random_configuration(rng)
+        qf = np.zeros(full.n)
+        for i, name in enumerate(locked.coordinate_names):
+            qf[full.index(name)] = q[i]
+        for name, value in locked.locked_joints.items():
+            qf[full.index(name)] = value
+        keep = [full.index(n) for n in locked.coordinate_names]
+        np.testing.assert_allclose(locked.mass_matrix(q), full.mass_matrix(qf)[np.ix_(keep, keep)], atol=1e-10)
+        np.testing.assert_allclose(locked.transform_frame_to_world(q), full.transform_frame_to_world(qf), atol=1e-12)
+
+
+def test_passive_joints_are_coordinates_but_not_inputs():
+    robot = _tiago(locked_joints=["hand_*"], passive_joints=["head_*"])
+    assert {"head_1_joint", "head_2_joint"} <= set(robot.reduced_velocity_names)
+    assert not {"head_1_joint", "head_2_joint"} & set(robot.input_names)
+    assert robot.nu == robot.nv - 2
+    # an acceleration of the head alone needs a head torque: not producible
+    vdot = np.zeros(robot.nv)
+    vdot[robot.reduced_velocity_names.index("head_1_joint")] = 1.0
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="under-actuated"):
+        robot.inverse_dynamics(robot.neutral(), np.zeros(robot.nv), vdot)
+
+
+def test_panda_finger_mimic_is_dependent_and_not_an_input(rng):
+    path, dirs = _erd("panda")
+    robot = mm_dyn.compose(
+        "omni_platform", path, mm_dyn.Omnidirectional(OMNI), "panda_hand", mount_frame="arm_mount", package_dirs=dirs
+    )
+    i1, i2 = robot.index("panda_finger_joint1"), robot.index("panda_finger_joint2")
+    assert "panda_finger_joint2" not in robot.reduced_velocity_names
+    assert "panda_finger_joint2" not in robot.input_names
+    assert "panda_finger_joint1" in robot.input_names
+    (m,) = robot.mimic_joints
+    assert (m.multiplier, m.offset) == (1.0, 0.0)  # the URDF's <mimic joint="panda_finger_joint1"/>
+    q = robot.random_configuration(rng)
+    assert q[i2] == q[i1]
+    F = robot.F(q)
+    np.testing.assert_array_equal(F[i2], F[i1])
+    np.testing.assert_allclose(robot.constraint_matrix(q) @ F, 0.0, atol=1e-12)
+
+
+def test_locking_errors_are_actionable():
+    with pytest.raises(mm_dyn.JointNotFoundError, match="gripper_"):
+        _tiago(locked_joints=["gripper_*"])
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="not wheels"):
+        _tiago(locked_joints=["wheel_left_joint"])
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="finite"):
+        _tiago(locked_joints={"torso_lift_joint": float("nan")})
+    with pytest.raises(mm_dyn.JointNotFoundError, match="passive_joints"):
+        _tiago(passive_joints=["neck_*"])
+
+
+def test_cli_info_shows_inputs_locked_and_passive_joints(capsys):
+    from mm_dyn.cli import main
+
+    path, _ = _erd("tiago")
+    argv = ["info", str(path), "--left-wheel", "wheel_left_joint", "--right-wheel", "wheel_right_joint"]
+    argv += ["--end-effector", "arm_tool_link", "--locked-joint", "hand_*", "--passive-joint", "head_2_joint"]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "locked joints: hand_index_abd_joint=0" in out
+    assert "(36 in all)" in out
+    assert "passive joints: head_2_joint" in out
+    inputs = next(line for line in out.splitlines() if "inputs tau" in line)
+    assert "head_1_joint" in inputs and "head_2_joint" not in inputs
