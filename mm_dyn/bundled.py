@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .exceptions import UnknownRobotError, URDFError
-from .platforms import DifferentialDrive, Omnidirectional, Platform
+from .platforms import Caster, DifferentialDrive, Mecanum, Omnidirectional, Platform
 
 
 @dataclass(frozen=True)
@@ -49,6 +49,30 @@ BUNDLED: dict[str, _Bundled] = {
         Omnidirectional(["wheel1_joint", "wheel2_joint", "wheel3_joint"]),
         "tool",
         "omnidirectional platform, 3-DOF arm, Table 2 (real) parameters",
+    ),
+    "mecanum_5dof": _Bundled(
+        "mecanum_5dof.urdf",
+        Mecanum(
+            front_left="wheel_front_left_joint",
+            front_right="wheel_front_right_joint",
+            rear_left="wheel_rear_left_joint",
+            rear_right="wheel_rear_right_joint",
+        ),
+        "tool",
+        "youBot-like platform on four mecanum wheels (45 deg rollers, X arrangement) and a 5-DOF arm",
+    ),
+    "caster_2dof": _Bundled(
+        "caster_2dof.urdf",
+        DifferentialDrive(
+            "left_wheel_joint",
+            "right_wheel_joint",
+            casters=[
+                Caster(swivel="caster_front_swivel_joint", wheel="caster_front_wheel_joint"),
+                Caster(swivel="caster_rear_swivel_joint", wheel="caster_rear_wheel_joint"),
+            ],
+        ),
+        "tool",
+        "the planar_2dof robot on two passive castor wheels (front and rear, trail 0.03 m)",
     ),
 }
 

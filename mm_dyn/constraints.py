@@ -48,6 +48,11 @@ def _skew(w: np.ndarray) -> np.ndarray:
 _SKEW_Z = _skew(_Z)
 
 
+def _z_cross(a: np.ndarray) -> np.ndarray:
+    """z × a (np.cross is slow on 3-vectors)."""
+    return np.array([-a[1], a[0], 0.0])
+
+
 @dataclass(frozen=True)
 class ResolvedWheel:
     """A wheel after resolution against the model.
@@ -313,8 +318,8 @@ class PlatformConstraint:
 
         for i, w in enumerate(self.wheels):
             axis, Jc, daxis, dJc = contact(w.joint_id, w.index, w.radius, w.joint)
-            t = np.cross(_Z, axis)
-            dt = None if daxis is None else np.cross(_Z, daxis)
+            t = _z_cross(axis)
+            dt = None if daxis is None else _z_cross(daxis)
             if w.kind == "conventional":
                 dirs = [(t, dt), (axis, daxis)]
                 lateral[i] = len(rows) + 1
@@ -330,8 +335,8 @@ class PlatformConstraint:
         self._n_wheel_rows = len(rows)
         for c in self.casters:
             axis, Jc, daxis, dJc = contact(c.wheel_id, c.wheel_index, c.radius, c.wheel)
-            t = np.cross(_Z, axis)
-            dt = None if daxis is None else np.cross(_Z, daxis)
+            t = _z_cross(axis)
+            dt = None if daxis is None else _z_cross(daxis)
             for d, dd in ((t, dt), (axis, daxis)):
                 rows.append(d @ Jc)
                 if dd is not None:

@@ -368,10 +368,11 @@ class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin):
             more = f", ... ({len(self.locked_joints)} in all)" if len(self.locked_joints) > 12 else ""
             lines.append(f"  locked joints: {shown}{more}")
         plat_mass = sum(m.inertias[j].mass for j in range(1, 4))
-        wheel_mass = sum(m.inertias[w.joint_id].mass for w in self.wheels)
+        wheel_ids = [w.joint_id for w in self.wheels] + [j for c in self.casters for j in (c.swivel_id, c.wheel_id)]
+        wheel_mass = sum(m.inertias[j].mass for j in wheel_ids)
         total = sum(m.inertias[j].mass for j in range(m.njoints))
         lines.append(
-            f"  mass [kg]: total {total:.4g}, platform body {plat_mass:.4g}, wheels {wheel_mass:.4g}, "
+            f"  mass [kg]: total {total:.4g}, platform body {plat_mass:.4g}, wheels and casters {wheel_mass:.4g}, "
             f"arm {total - plat_mass - wheel_mass:.4g}"
         )
         for w in self.wheels:

@@ -30,6 +30,24 @@ Parameters and where they come from
       wheel axles); each wheel assembly one wheel of 1/2 m r^2 about its axle;
     - viscous friction 0.1 N m s (Table 2: 0.13) on every rotational joint,
       wheels included, as URDF ``<dynamics damping>``.
+``mecanum_5dof`` (a youBot-like mobile manipulator: four mecanum wheels and a 5-DOF arm):
+    - approximate values in the spirit of the KUKA youBot, not the manufacturer's data:
+      platform box 0.58 x 0.38 x 0.10 m of 20 kg between 0.05 m and 0.15 m above the ground;
+      four mecanum wheels of radius 0.0475 m (the roller envelope), width 0.05 m, 1.4 kg,
+      centres at (+-0.228, +-0.158, 0.0475) m (wheelbase 0.456 m, track 0.316 m), axles along
+      the platform's y; roller handedness is not in a URDF: mm-dyn's ``Mecanum`` default (X
+      arrangement, 45 deg rollers) is used when loading it;
+    - arm base 0.143 m ahead of the centre on the top plate (z = 0.15 m); joint 1 about z,
+      joints 2-4 pitch about y, joint 5 rolls about the last link; segment lengths 0.147,
+      0.155, 0.135, 0.081 m and 0.137 m from joint 5 to the tool; masses 1.39, 1.32, 0.82,
+      0.77, 0.69 kg, each a solid cylinder of radius 0.03 m along its segment;
+    - viscous damping 0.05 N m s on the wheels and 0.1 N m s on the arm joints.
+``caster_2dof`` (the ``planar_2dof`` robot on two passive castor wheels):
+    - ``planar_2dof`` with its drive wheels, arm and platform unchanged, plus two passive
+      casters, front at (0.25, 0) m and rear at (-0.25, 0) m: a vertical swivel joint
+      0.12 m above the ground carrying a fork (0.2 kg) and a wheel of radius 0.04 m,
+      width 0.02 m, 0.15 kg, whose centre trails the swivel axis by 0.03 m (the trail);
+      no joint friction.
 ``omni_platform``: the ``omni_3dof`` platform alone (Table 1), with a massless
     ``arm_mount`` frame on its top plate at the arm's base, for mounting other arms
     (``mm_dyn.compose``).
@@ -348,11 +366,130 @@ def omni_3dof(name: str, with_arm: bool = True) -> str:
     return "".join(parts)
 
 
+def _cylinder_link(name, mass, length, radius, axis, material, offset=(0.0, 0.0, 0.0)):
+    """A solid cylinder link along ``axis`` ("x", "y" or "z") centred at ``offset``."""
+    it, ia = _rod_inertia(mass, length, radius)
+    inertia = {"x": (ia, it, it), "y": (it, ia, it), "z": (it, it, ia)}[axis]
+    rpy = {"x": "0 1.5707963267948966 0", "y": "1.5707963267948966 0 0", "z": "0 0 0"}[axis]
+    xyz = " ".join(f"{c:.10g}" for c in offset)
+    return _link(
+        name,
+        mass,
+        offset,
+        _inertia(*inertia),
+        _shape(f'<cylinder radius="{radius}" length="{length}"/>', xyz, rpy, material),
+    )
+
+
+def mecanum_5dof() -> str:
+    r, w, m_w = 0.0475, 0.05, 1.4
+    lx, ly = 0.228, 0.158
+    m_p, bx, by, bz = 20.0, 0.58, 0.38, 0.10
+    zc = 0.05 + bz / 2
+    parts = ['<?xml version="1.0"?>\n', '<robot name="mecanum_5dof">\n', MATERIALS]
+    parts.append(
+        _link(
+            "base_link",
+            m_p,
+            (0, 0, zc),
+            _inertia(m_p * (by**2 + bz**2) / 12, m_p * (bx**2 + bz**2) / 12, m_p * (bx**2 + by**2) / 12),
+            _shape(f'<box size="{bx} {by} {bz}"/>', f"0 0 {zc}", material="platform_grey"),
+        )
+    )
+    for name, sx, sy in (("front_left", 1, 1), ("front_right", 1, -1), ("rear_left", -1, 1), ("rear_right", -1, -1)):
+        parts.append(_cylinder_link(f"wheel_{name}_link", m_w, w, r, "y", "wheel_black"))
+        parts.append(
+            _joint(
+                f"wheel_{name}_joint",
+                "continuous",
+                "base_link",
+                f"wheel_{name}_link",
+                f"{sx * lx} {sy * ly} {r}",
+                axis="0 1 0",
+                damping=0.05,
+            )
+        )
+    seg = (0.147, 0.155, 0.135, 0.081)
+    masses = (1.39, 1.32, 0.82, 0.77, 0.69)
+    axes = ("0 0 1", "0 1 0", "0 1 0", "0 1 0", "0 0 1")
+    parents = ["base_link", "arm_link1", "arm_link2", "arm_link3", "arm_link4"]
+    origins = [f"0.143 0 {zc + bz / 2}", f"0 0 {seg[0]}", f"0 0 {seg[1]}", f"0 0 {seg[2]}", f"0 0 {seg[3]}"]
+    lengths = (*seg, 0.137)
+    mats = ("arm_orange", "arm_blue", "arm_orange", "arm_blue", "arm_orange")
+    for k in range(5):
+        length = lengths[k]
+        parts.append(_cylinder_link(f"arm_link{k + 1}", masses[k], length, 0.03, "z", mats[k], (0.0, 0.0, length / 2)))
+        parts.append(
+            _joint(
+                f"arm_joint{k + 1}",
+                "revolute",
+                parents[k],
+                f"arm_link{k + 1}",
+                origins[k],
+                axis=axes[k],
+                damping=0.1,
+                limit=(-2.9, 2.9, 20, 3),
+            )
+        )
+    parts.append(
+        _link(
+            "tool",
+            0.0,
+            (0, 0, 0),
+            _inertia(0, 0, 0),
+            _geometry("visual", '<sphere radius="0.02"/>', "0 0 0", material="tool_red"),
+        )
+    )
+    parts.append(_joint("tool_joint", "fixed", "arm_link5", "tool", f"0 0 {lengths[4]}"))
+    parts.append("</robot>\n")
+    return "".join(parts)
+
+
+def caster_2dof() -> str:
+    text = planar_2dof().replace('<robot name="planar_2dof">', '<robot name="caster_2dof">')
+    r_c, w_c, trail, h_swivel = 0.04, 0.02, 0.03, 0.12
+    parts = []
+    for name, x in (("front", 0.25), ("rear", -0.25)):
+        parts.append(
+            _link(
+                f"caster_{name}_fork",
+                0.2,
+                (-trail / 2, 0, -(h_swivel - r_c) / 2),
+                _inertia(2e-4, 2e-4, 1e-4),
+                _shape('<box size="0.04 0.03 0.06"/>', f"{-trail / 2} 0 {-(h_swivel - r_c) / 2}", material="arm_blue"),
+            )
+        )
+        parts.append(
+            _joint(
+                f"caster_{name}_swivel_joint",
+                "continuous",
+                "base_link",
+                f"caster_{name}_fork",
+                f"{x} 0 {h_swivel}",
+                axis="0 0 1",
+            )
+        )
+        parts.append(_cylinder_link(f"caster_{name}_wheel", 0.15, w_c, r_c, "y", "wheel_black"))
+        parts.append(
+            _joint(
+                f"caster_{name}_wheel_joint",
+                "continuous",
+                f"caster_{name}_fork",
+                f"caster_{name}_wheel",
+                f"{-trail} 0 {r_c - h_swivel}",
+                axis="0 1 0",
+            )
+        )
+    return text.replace("</robot>\n", "".join(parts) + "</robot>\n")
+
+
 def main() -> None:
     (HERE / "planar_2dof.urdf").write_text(planar_2dof())
     for name in TABLES:
         (HERE / f"{name}.urdf").write_text(omni_3dof(name))
     (HERE / "omni_platform.urdf").write_text(omni_3dof("omni_3dof", with_arm=False))
+    (HERE / "mecanum_5dof.urdf").write_text(mecanum_5dof())
+    (HERE / "caster_2dof.urdf").write_text(caster_2dof())
 
 
 if __name__ == "__main__":
