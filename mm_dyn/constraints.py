@@ -271,21 +271,24 @@ class PlatformConstraint:
             return
         lateral = np.array([rows[self._lateral_row[i]][list(BASE)] for i in fixed])
         rank = np.linalg.matrix_rank(lateral, tol=1e-9 * max(1.0, np.abs(lateral).max()))
-        if rank >= 3:
+        if rank >= 3 or (rank == 2 and len(fixed) > 2):
             names = [self.wheels[i].joint for i in fixed]
             raise PlatformError(
-                f"the fixed (conventional) wheels {names} have axles that do not meet in one point (for example "
-                "two or more fixed wheels per side on different axles, a skid-steer base), so no motion of the "
-                "platform rolls without slipping: such a base only turns by skidding, which mm-dyn's rolling "
+                f"the fixed (conventional) wheels {names} have axles that are not one line (for example two or "
+                "more fixed wheels per side on different axles, a skid-steer base), so the platform has at most one "
+                "degree of freedom (rolling straight or turning about one point) without slipping: such a base turns by skidding, which mm-dyn's rolling "
                 "model does not describe. Name one wheel per side, e.g. DifferentialDrive(left_wheel=..., "
                 "right_wheel=...) with the wheels of one axle, and pass the other wheel joints in "
                 "passive_joints=[...] (they then roll freely and carry no constraint) or locked_joints=[...]"
             )
-        if rank == 2 and self.platform.independent == "wheels" and len(fixed) > 2:
+        if rank == 2 and self.platform.independent == "wheels":
             names = [self.wheels[i].joint for i in fixed]
             raise PlatformError(
-                f"the fixed wheels {names} have axles that meet in one point only: the platform can only turn "
-                "about it; a differential drive needs its fixed wheels on one axle"
+                f"the fixed (conventional) wheels {names} are not on one axle: their axles cross in one point or "
+                "are parallel but apart, so the platform could only turn about that point or roll straight, not "
+                "drive as a differential drive. Name the two wheels of one axle, e.g. DifferentialDrive("
+                "left_wheel=..., right_wheel=...), and pass the other wheel joints in passive_joints=[...] or "
+                "locked_joints=[...]"
             )
 
     def _all_rows(self, q_pin: np.ndarray, qdot: np.ndarray | None = None):

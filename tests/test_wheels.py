@@ -213,3 +213,26 @@ def test_swedish_and_mecanum_arguments_are_checked():
     v = np.zeros(a.nv)
     v[1] = 1.0
     np.testing.assert_allclose(a.qdot(a.neutral(), v)[a.wheel_indices], -b.qdot(b.neutral(), v)[b.wheel_indices])
+
+
+MECANUM_JOINTS = [f"wheel_{k}_joint" for k in ("front_left", "front_right", "rear_left", "rear_right")]
+
+
+def test_skid_steer_is_a_platform_error_that_says_what_to_do():
+    """Four fixed wheels on two axles cannot roll without slipping; two on different axles are no diff drive."""
+    path = mm_dyn.urdf_directory() / "mecanum_5dof.urdf"
+    skid = mm_dyn.Platform([mm_dyn.Wheel(j) for j in MECANUM_JOINTS], independent="wheels")
+    with pytest.raises(mm_dyn.PlatformError, match="skid-steer") as err:
+        mm_dyn.load(path, skid, "tool")
+    assert "passive_joints" in str(err.value) and "one wheel per side" in str(err.value)
+    with pytest.raises(mm_dyn.PlatformError, match="not on one axle"):
+        mm_dyn.load(path, mm_dyn.DifferentialDrive("wheel_front_left_joint", "wheel_rear_right_joint"), "tool")
+    # what the message proposes: one axle's wheels, the others passive
+    robot = mm_dyn.load(
+        path,
+        mm_dyn.DifferentialDrive("wheel_front_left_joint", "wheel_front_right_joint"),
+        "tool",
+        passive_joints=["wheel_rear_*"],
+    )
+    assert robot.nv == robot.n - 3
+    assert not {"wheel_rear_left_joint", "wheel_rear_right_joint"} & set(robot.input_names)
