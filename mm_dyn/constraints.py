@@ -276,8 +276,9 @@ class PlatformConstraint:
             raise PlatformError(
                 f"the fixed (conventional) wheels {names} have axles that are not one line (for example two or "
                 "more fixed wheels per side on different axles, a skid-steer base), so the platform has at most one "
-                "degree of freedom (rolling straight or turning about one point) without slipping: such a base turns by skidding, which mm-dyn's rolling "
-                "model does not describe. Name one wheel per side, e.g. DifferentialDrive(left_wheel=..., "
+                "degree of freedom (rolling straight or turning about one point) without slipping: such a base "
+                "turns by skidding, which mm-dyn's rolling model does not describe. Name one wheel per side, "
+                "e.g. DifferentialDrive(left_wheel=..., "
                 "right_wheel=...) with the wheels of one axle, and pass the other wheel joints in "
                 "passive_joints=[...] (they then roll freely and carry no constraint) or locked_joints=[...]"
             )
