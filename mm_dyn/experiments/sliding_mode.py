@@ -33,6 +33,7 @@ from controllers import (
     StraightLine,
 )
 
+from ..progress import step
 from ..robot import load
 from ..simulation import simulate
 from ._report import (
@@ -210,7 +211,8 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
         }
         runs = {}
         for cname, ctrl in ctrls.items():
-            traj = simulate(plant, ctrl, q0, v0, t_final, dt)
+            with step(f"{name}, {cname}: {t_final:g} s simulated at dt = {dt:g} s"):
+                traj = simulate(plant, ctrl, q0, v0, t_final, dt)
             qd = ref.position(traj.t)
             q_err = traj.q[:, idx] - qd
             q_des = np.tile(q0, (len(traj.t), 1))

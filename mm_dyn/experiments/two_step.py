@@ -27,6 +27,7 @@ import numpy as np
 from controllers import Circle, Oscillation, SmoothStart, Stack, StraightLine, TwoStepController
 from controllers.two_step import arm_target
 
+from ..progress import step
 from ..robot import load
 from ..simulation import simulate
 from ._report import (
@@ -271,7 +272,8 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
             ctrl = TwoStepController(
                 robot, geo.set_point, alpha=alpha, Lambda=SETTINGS["Lambda"], model=model, **task.controller_kwargs
             )
-            traj = simulate(robot, ctrl, task.q0, np.zeros(robot.nv), t_final, dt)
+            with step(f"{task.name}, {model} model: {t_final:g} s simulated at dt = {dt:g} s"):
+                traj = simulate(robot, ctrl, task.q0, np.zeros(robot.nv), t_final, dt)
             ee_err = np.linalg.norm(traj.ee_position[:, :2] - task.desired_ee(traj.t), axis=1)
             y_err = _output_errors(ctrl, traj)
             m = {
