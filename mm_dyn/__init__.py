@@ -14,6 +14,7 @@ from .bundled import bundled_robots, example_robot_data_urdf, urdf_directory
 from .constraints import MimicJoint, PlatformConstraint, ResolvedCaster, ResolvedWheel
 from .dynamics import MODEL_VARIANTS, PartitionedDynamics, ReducedDynamics
 from .exceptions import (
+    ExperimentError,
     FrameNotFoundError,
     InvalidArgumentError,
     JointNotFoundError,
@@ -39,6 +40,7 @@ __all__ = [
     "MODEL_VARIANTS",
     "Caster",
     "DifferentialDrive",
+    "ExperimentError",
     "FrameNotFoundError",
     "InvalidArgumentError",
     "JointNotFoundError",

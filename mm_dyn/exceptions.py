@@ -189,6 +189,19 @@ class SimulationError(MmDynError):
         super().__init__(f"simulation stopped at t = {time:.6g} s: {reason}")
 
 
+class ExperimentError(MmDynError):
+    """One or more experiments of ``mm-dyn reproduce all`` failed.
+
+    Attributes:
+        failed: Experiment name -> its log file.
+    """
+
+    def __init__(self, failed: dict[str, str]) -> None:
+        self.failed = dict(failed)
+        names = ", ".join(f"{name} (log: {log})" for name, log in self.failed.items())
+        super().__init__(f"experiments failed: {names}; their output above ends with the error")
+
+
 class InvalidArgumentError(MmDynError, ValueError):
     """An argument outside its valid range or set.
 

@@ -559,3 +559,62 @@ def test_reproduction_quick(tmp_path):
     q = np.zeros(robot.n)
     q[robot.kinematic_indices] = list(q0.values())
     assert np.allclose(robot.end_effector_position(q)[:2], EQ53_START, atol=1e-12)
+
+
+# -- the right-hand side's shortcuts -------------------------------------------------------------------------
+@pytest.mark.parametrize("name", ["planar_2dof", "omni_3dof", "mecanum_5dof"])
+def test_no_slip_rows_in_closed_form_equal_the_constraints(name, rng):
+    """PlanningModel.no_slip rotates the platform-frame rows itself; the constraint object is the reference."""
+    from mm_dyn.planning import PlanningModel
+
+    robot = make_robot(name)
+    model = PlanningModel(robot, robot.neutral())
+    cons = robot.constraint
+    for phi in rng.uniform(-4.0, 4.0, size=20):
+        G, dG = model.no_slip(phi)
+        assert G.shape == (model.k, model.n)
+        np.testing.assert_allclose(G[:, :3], cons.no_slip_base_rows(phi), atol=1e-15)
+        np.testing.assert_allclose(dG[:, :3], cons.no_slip_base_rows_derivative(phi), atol=1e-15)
+        h = 1e-6
+        fd = (model.no_slip(phi + h)[0] - model.no_slip(phi - h)[0]) / (2 * h)
+        np.testing.assert_allclose(dG, fd, atol=1e-8)
+        assert not G[:, 3:].any() and not dG[:, 3:].any()
+
+
+def test_shared_frame_kinematics_answer_as_a_fresh_instance(rng):
+    from mm_dyn.planning._kinematics import FrameKinematics
+
+    robot = make_robot("planar_2dof")
+    shared = FrameKinematics.shared(robot)
+    assert FrameKinematics.shared(robot) is shared
+    fresh = FrameKinematics(robot)
+    for _ in range(5):
+        qk = robot.random_configuration(rng)[shared.kinematic_indices]
+        for _ in range(2):  # the second call is answered from the last result
+            p, J = shared.jacobian6(qk)
+            p0, J0 = fresh.jacobian6(qk.copy())
+            np.testing.assert_array_equal(p, p0)
+            np.testing.assert_array_equal(J, J0)
+        shared.jacobian6_dot(qk, rng.normal(size=shared.n))  # overwrites the Pinocchio data, not the result
+        np.testing.assert_array_equal(shared.jacobian6(qk)[1], J0)
+        with pytest.raises(ValueError):
+            J[0, 0] = 1.0  # read-only: a caller cannot corrupt the cached result
+
+
+def test_shared_frame_kinematics_follow_refresh():
+    from mm_dyn.planning._kinematics import FrameKinematics
+
+    robot = mm_dyn.load("planar_2dof")
+    before = FrameKinematics.shared(robot)
+    robot.refresh()
+    assert FrameKinematics.shared(robot) is not before
+
+
+def test_line_task_shortcut_equals_its_functions():
+    t = Task.line(1.0, 3.0, [0.5, -0.2], [0.3, 0.4])
+    for tt in (1.0, 1.7, 3.0):
+        x, v, a = t.reference(tt)
+        np.testing.assert_array_equal(x, np.asarray(t.position(tt)))
+        np.testing.assert_array_equal(v, t.velocity(tt))
+        np.testing.assert_array_equal(a, t.acceleration(tt))
+        np.testing.assert_allclose(x, [0.5 + 0.3 * (tt - 1.0), -0.2 + 0.4 * (tt - 1.0)], atol=1e-15)

@@ -83,23 +83,37 @@ def run_all(
         Wall time of each experiment [s].
 
     Raises:
-        SimulationError: one or more experiments failed (their names and logs in the message).
+        ExperimentError: one or more experiments failed (their names and logs in the message).
     """
-    from ..exceptions import SimulationError  # noqa: PLC0415
-
     jobs = default_jobs() if jobs is None else max(1, int(jobs))
     order = sorted(names, key=lambda n: LONGEST_FIRST.index(n) if n in LONGEST_FIRST else len(LONGEST_FIRST))
-    env = dict(os.environ, MPLBACKEND=os.environ.get("MPLBACKEND", "Agg"), PYTHONUNBUFFERED="1")
     pending = []
     for name in order:
         target = out / name
         target.mkdir(parents=True, exist_ok=True)
         pending.append(Job(name, _command(name, target, html, quick), target / "log.txt"))
+    print(f"running {', '.join(order)} as {min(jobs, len(order))} parallel processes (logs: {out}/NAME/log.txt)")
+    return run_jobs(pending, jobs)
+
+
+def run_jobs(pending: list[Job], jobs: int, interval: float = LINE_INTERVAL_S) -> dict[str, float]:
+    """Run processes, ``jobs`` at once in the given order, with a status line every ``interval`` seconds.
+
+    Returns:
+        Wall time of each job [s].
+
+    Raises:
+        ExperimentError: one or more jobs exited with a non-zero status (after all have ended).
+    """
+    from ..exceptions import ExperimentError  # noqa: PLC0415
+
+    pending = list(pending)
+    order = [j.name for j in pending]
+    env = dict(os.environ, MPLBACKEND=os.environ.get("MPLBACKEND", "Agg"), PYTHONUNBUFFERED="1")
     running: list[Job] = []
     done: list[Job] = []
     start = time.perf_counter()
     last_status = start
-    print(f"running {', '.join(order)} as {min(jobs, len(order))} parallel processes (logs: {out}/NAME/log.txt)")
     sys.stdout.flush()
     while pending or running:
         while pending and len(running) < jobs:
@@ -122,7 +136,7 @@ def run_all(
             print(job.log.read_text(errors="replace").rstrip())
             sys.stdout.flush()
         now = time.perf_counter()
-        if running and now - last_status >= LINE_INTERVAL_S:
+        if running and now - last_status >= interval:
             last_status = now
             parts = [f"{j.name} {now - j.start:.0f} s: {j.last_line() or 'starting'}" for j in running]
             waiting = f" | waiting: {', '.join(j.name for j in pending)}" if pending else ""
@@ -131,12 +145,10 @@ def run_all(
     total = time.perf_counter() - start
     times = {j.name: j.wall_time for j in done}
     print("\n" + ", ".join(f"{n} {times[n]:.1f} s" for n in order) + f"; all done in {total:.1f} s")
-    failed = [j for j in done if j.returncode != 0]
+    failed = {j.name: str(j.log) for j in done if j.returncode != 0}
     if failed:
-        raise SimulationError(
-            "experiments failed: " + ", ".join(f"{j.name} (see {j.log})" for j in failed),
-        )
+        raise ExperimentError(failed)
     return times
 
 
-__all__ = ["LONGEST_FIRST", "Job", "default_jobs", "run_all"]
+__all__ = ["LONGEST_FIRST", "Job", "default_jobs", "run_all", "run_jobs"]

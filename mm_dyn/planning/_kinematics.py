@@ -15,10 +15,15 @@ is probed once through the public :meth:`~mm_dyn.MobileManipulator.to_pinocchio`
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 import pinocchio as pin
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+#: FrameKinematics.shared's instances, per robot (dropped with the robot).
+_SHARED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 class FrameKinematics:
@@ -34,6 +39,7 @@ class FrameKinematics:
     """
 
     def __init__(self, robot, frame: str | None = None) -> None:
+        self._last: tuple[bytes, np.ndarray, np.ndarray] | None = None
         self.robot = robot
         self.model = robot.model
         self.data = robot.model.createData()
@@ -69,10 +75,35 @@ class FrameKinematics:
             qp[self._cont_p + 1] = np.sin(a)
         return qp
 
+    @classmethod
+    def shared(cls, robot, frame: str | None = None) -> FrameKinematics:
+        """The one instance of a robot and frame that the planner and its costs share.
+
+        Within one right-hand side of the planner, the task map and a cost such as
+        :class:`~mm_dyn.planning.TorqueNorm` ask for the same frame's Jacobian at the
+        same q_k; one instance answers the second from its last result. A new
+        instance is made after :meth:`~mm_dyn.MobileManipulator.refresh`.
+        """
+        per_robot = _SHARED.setdefault(robot, {})
+        key = frame if frame is not None else robot.end_effector
+        entry = per_robot.get(key)
+        # robot.refresh() (after an in-place edit of robot.model) gives the robot new data: start afresh
+        if entry is None or entry[0] is not robot.data:
+            entry = per_robot[key] = (robot.data, cls(robot, frame))
+        return entry[1]
+
     def jacobian6(self, qk: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """World position p ∈ R^3 [m] and twist Jacobian [linear; angular] ∈ R^{6×n_k} at q_k."""
+        """World position p ∈ R^3 [m] and twist Jacobian [linear; angular] ∈ R^{6×n_k} at q_k (read-only arrays)."""
+        key = np.asarray(qk, dtype=float).tobytes()
+        last = self._last
+        if last is not None and last[0] == key:
+            return last[1], last[2]
         J = pin.computeFrameJacobian(self.model, self.data, self._pin(qk), self.fid, _LWA)
-        return self.data.oMf[self.fid].translation.copy(), J[:, self.kinematic_indices]
+        p, Jk = self.data.oMf[self.fid].translation.copy(), J[:, self.kinematic_indices]
+        p.flags.writeable = False
+        Jk.flags.writeable = False
+        self._last = (key, p, Jk)
+        return p, Jk
 
     def jacobian(self, qk: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """World position p ∈ R^3 [m] and position Jacobian J = ∂p/∂q_k ∈ R^{3×n_k} at q_k."""

@@ -124,7 +124,7 @@ class TorqueNorm(Cost):
 
     def __init__(self, robot, force=None, *, frame: str | None = None, joints=None, weight: float = 1.0) -> None:
         self.robot = robot
-        self.kin = FrameKinematics(robot, frame)
+        self.kin = FrameKinematics.shared(robot, frame)
         self.frame = frame
         self.n = self.kin.n
         self.weight = _weight(weight)
@@ -211,7 +211,7 @@ class Manipulability(Cost):
         from ._kinematics import is_planar
 
         self.robot = robot
-        self.kin = FrameKinematics(robot, frame)
+        self.kin = FrameKinematics.shared(robot, frame)
         self.n = self.kin.n
         self.weight = _weight(weight)
         if rows is None:
@@ -291,7 +291,7 @@ class ObstacleDistance(Cost):
         if frames is None:
             frames = ("platform", robot.end_effector)
         self.frames = tuple(frames)
-        self.kins = [FrameKinematics(robot, f) for f in self.frames]
+        self.kins = [FrameKinematics.shared(robot, f) for f in self.frames]
         radii = np.zeros(len(self.frames)) if frame_radii is None else np.asarray(frame_radii, dtype=float)
         if radii.shape != (len(self.frames),) or np.any(radii < 0):
             raise InvalidArgumentError("frame_radii", frame_radii, f"{len(self.frames)} non-negative radii [m]")

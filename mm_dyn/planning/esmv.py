@@ -87,7 +87,7 @@ class PlanningModel:
 
     def __init__(self, robot, q0: np.ndarray, joints=None, frame: str | None = None) -> None:
         self.robot = robot
-        self.kin = FrameKinematics(robot, frame)
+        self.kin = FrameKinematics.shared(robot, frame)
         kin_idx = self.kin.kinematic_indices
         names_k = [robot.coordinate_names[i] for i in kin_idx]
         if joints is None:
