@@ -117,3 +117,44 @@ def test_run_jobs_respects_the_limit(tmp_path, capsys):
 def test_cli_module_runs_as_a_program():
     res = subprocess.run([sys.executable, "-m", "mm_dyn.cli", "--version"], capture_output=True, text=True, check=True)
     assert res.stdout.strip() == f"mm-dyn {mm_dyn.__version__}"
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/status").read_text()
+    except FileNotFoundError:
+        return False
+    return "State:\tZ" not in state  # a zombie has ended
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="reads process states from /proc (Linux)")
+def test_interrupted_run_stops_the_jobs_and_what_they_started(tmp_path, monkeypatch, capsys):
+    import time as real_time
+
+    from mm_dyn.experiments import runner
+
+    pid_file = tmp_path / "grandchild.pid"
+    code = (
+        "import subprocess, sys, time, pathlib\n"
+        "p = subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(60)'])\n"
+        f"pathlib.Path({str(pid_file)!r}).write_text(str(p.pid))\n"
+        "time.sleep(60)\n"
+    )
+
+    class Clock:
+        perf_counter = staticmethod(real_time.perf_counter)
+
+        @staticmethod
+        def sleep(seconds):
+            real_time.sleep(seconds)
+            if pid_file.exists() and pid_file.read_text():
+                raise KeyboardInterrupt
+
+    monkeypatch.setattr(runner, "time", Clock)
+    with pytest.raises(KeyboardInterrupt):
+        run_jobs([_job(tmp_path, "sleeper", code)], 1, interval=60.0)
+    grandchild = int(pid_file.read_text())
+    deadline = real_time.perf_counter() + 5.0
+    while _alive(grandchild) and real_time.perf_counter() < deadline:
+        real_time.sleep(0.05)
+    assert not _alive(grandchild), "a process started by an interrupted experiment outlived the command"

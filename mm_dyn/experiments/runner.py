@@ -11,7 +11,9 @@ command, after the others have finished.
 
 from __future__ import annotations
 
+import contextlib
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -115,33 +117,46 @@ def run_jobs(pending: list[Job], jobs: int, interval: float = LINE_INTERVAL_S) -
     start = time.perf_counter()
     last_status = start
     sys.stdout.flush()
-    while pending or running:
-        while pending and len(running) < jobs:
-            job = pending.pop(0)
-            job._handle = open(job.log, "w")  # noqa: SIM115 - closed when the job ends
-            job.process = subprocess.Popen(job.argv, stdout=job._handle, stderr=subprocess.STDOUT, env=env)
-            job.start = time.perf_counter()
-            running.append(job)
-        time.sleep(0.2)
-        for job in list(running):
-            code = job.process.poll()
-            if code is None:
-                continue
-            job.returncode, job.wall_time = code, time.perf_counter() - job.start
+    try:
+        while pending or running:
+            while pending and len(running) < jobs:
+                job = pending.pop(0)
+                job._handle = open(job.log, "w")  # noqa: SIM115 - closed when the job ends
+                # a session of its own, so that stopping the job stops the processes it started too
+                job.process = subprocess.Popen(
+                    job.argv, stdout=job._handle, stderr=subprocess.STDOUT, env=env, start_new_session=True
+                )
+                job.start = time.perf_counter()
+                running.append(job)
+            time.sleep(0.2)
+            for job in list(running):
+                code = job.process.poll()
+                if code is None:
+                    continue
+                job.returncode, job.wall_time = code, time.perf_counter() - job.start
+                job._handle.close()
+                running.remove(job)
+                done.append(job)
+                state = "done" if code == 0 else f"FAILED (exit status {code})"
+                print(f"\n== {job.name}: {state} in {job.wall_time:.1f} s ==")
+                print(job.log.read_text(errors="replace").rstrip())
+                sys.stdout.flush()
+            now = time.perf_counter()
+            if running and now - last_status >= interval:
+                last_status = now
+                parts = [f"{j.name} {now - j.start:.0f} s: {j.last_line() or 'starting'}" for j in running]
+                waiting = f" | waiting: {', '.join(j.name for j in pending)}" if pending else ""
+                print(f"[{now - start:5.0f} s] " + " | ".join(parts) + waiting)
+                sys.stdout.flush()
+    except BaseException:
+        # Ctrl-C or an error here: the experiment processes must not outlive the command
+        for job in running:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(job.process.pid, signal.SIGTERM)
+        for job in running:
+            job.process.wait()
             job._handle.close()
-            running.remove(job)
-            done.append(job)
-            state = "done" if code == 0 else f"FAILED (exit status {code})"
-            print(f"\n== {job.name}: {state} in {job.wall_time:.1f} s ==")
-            print(job.log.read_text(errors="replace").rstrip())
-            sys.stdout.flush()
-        now = time.perf_counter()
-        if running and now - last_status >= interval:
-            last_status = now
-            parts = [f"{j.name} {now - j.start:.0f} s: {j.last_line() or 'starting'}" for j in running]
-            waiting = f" | waiting: {', '.join(j.name for j in pending)}" if pending else ""
-            print(f"[{now - start:5.0f} s] " + " | ".join(parts) + waiting)
-            sys.stdout.flush()
+        raise
     total = time.perf_counter() - start
     times = {j.name: j.wall_time for j in done}
     print("\n" + ", ".join(f"{n} {times[n]:.1f} s" for n in order) + f"; all done in {total:.1f} s")
