@@ -5,8 +5,17 @@ The state is x = [q; v] and its derivative
 .. math:: \\dot q = F(q)\\,v, \\qquad \\dot v = K^{-1}(S\\tau + C), \\qquad \\tau = \\kappa(t, q, v)
 
 is integrated with fixed-step fourth-order Runge-Kutta (the controller κ is
-evaluated at every stage, as a continuous-time law) or with SciPy's adaptive
-Dormand-Prince integrators. The wheel constraints hold by construction
+evaluated at every stage, as a continuous-time law), with SciPy's adaptive
+Dormand-Prince integrators, or with ``"implicitfast"``: semi-implicit Euler with
+the viscous joint damping D treated implicitly, as MuJoCo's ``implicitfast``
+integrator does,
+
+.. math::
+    (K + h\\,F^T D F)\\,(v_{k+1} - v_k) = h\\,(S\\tau + C(q_k, v_k)), \\qquad
+    q_{k+1} = q_k + h\\,F(q_k)\\,v_{k+1},
+
+which is first order but stable for any damping-to-inertia rate (stiff hand
+joints whose URDF damping makes explicit steps diverge). The wheel constraints hold by construction
 (q' = F v at every stage), so along the trajectory A(q) q' = 0 up to round-off.
 """
 
@@ -23,7 +32,9 @@ from ._validation import as_positive
 from .exceptions import InvalidArgumentError, ShapeError, SimulationError
 
 Controller = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
-METHODS: tuple[str, ...] = ("DOP853", "RK45", "rk4")
+METHODS: tuple[str, ...] = ("DOP853", "RK45", "implicitfast", "rk4")
+#: Largest stable step of explicit methods on x' = -λ x, as h_max λ.
+STABILITY_LIMIT: dict[str, float] = {"rk4": 2.785, "RK45": 3.3, "DOP853": 3.3}
 
 
 @dataclass
@@ -108,8 +119,10 @@ def simulate(
         q0: Initial minimal coordinates, shape (n,).
         v0: Initial reduced velocity, shape (nv,).
         t_final: End time [s].
-        dt: Step [s] for ``"rk4"``; sampling period of the output otherwise.
-        method: ``"rk4"`` (fixed step), ``"RK45"`` or ``"DOP853"`` (adaptive, SciPy).
+        dt: Step [s] for ``"rk4"`` and ``"implicitfast"``; sampling period of the output otherwise.
+        method: ``"rk4"`` (fixed step), ``"implicitfast"`` (fixed step, semi-implicit Euler
+            with implicit joint damping: for stiff damping, first order), ``"RK45"`` or
+            ``"DOP853"`` (adaptive, SciPy).
         rtol, atol: Tolerances of the adaptive methods.
         progress: Show a progress bar (tqdm); ``None`` shows one for runs of more
             than 20,000 steps on an interactive terminal.
@@ -119,7 +132,9 @@ def simulate(
         shorter step ends exactly at ``t_final`` when it is not a multiple of ``dt``).
 
     Raises:
-        SimulationError: the state or the controller output became NaN/inf.
+        SimulationError: the state or the controller output became NaN/inf; a diverged
+            state names the coordinates whose damping-to-inertia rate makes the step
+            unstable, the largest stable step and the remedies.
         ShapeError: the controller returned the wrong shape.
     """
     q0 = plant._check_q(q0)
@@ -178,13 +193,36 @@ def simulate(
             q = q + (h / 6) * (k1q + 2 * k2q + 2 * k3q + k4q)
             v = v + (h / 6) * (k1v + 2 * k2v + 2 * k3v + k4v)
             if not (np.isfinite(q).all() and np.isfinite(v).all()):
-                raise SimulationError(t[i + 1], "the state diverged (NaN or inf)")
+                raise SimulationError(t[i + 1], divergence_report(plant, [(q0, v0), (Q[i], V[i])], h, method))
             if bar is not None and i % 100 == 0:
                 bar.update(min(100, steps - i))
         Q[steps], V[steps] = q, v
         TAU[steps] = control(t[steps], q, v)
         info["steps"] = steps
         info["evaluations"] = 4 * steps + 1
+    elif method == "implicitfast":
+        q, v = q0.copy(), v0.copy()
+        damping = plant.damping
+        for i in range(steps):
+            ti, h = t[i], t[i + 1] - t[i]
+            Q[i], V[i] = q, v
+            TAU[i] = tau = control(ti, q, v)
+            r = plant._reduced(q, v, "full")
+            KD = r.K + h * (r.F.T * damping) @ r.F
+            try:
+                dv = np.linalg.solve(KD, h * (r.S @ tau + r.C))
+            except np.linalg.LinAlgError as exc:
+                raise SimulationError(ti, divergence_report(plant, [(q0, v0), (q, v)], h, method)) from exc
+            v = v + dv
+            q = q + h * (r.F @ v)
+            if not (np.isfinite(q).all() and np.isfinite(v).all()):
+                raise SimulationError(t[i + 1], divergence_report(plant, [(q0, v0), (Q[i], V[i])], h, method))
+            if bar is not None and i % 100 == 0:
+                bar.update(min(100, steps - i))
+        Q[steps], V[steps] = q, v
+        TAU[steps] = control(t[steps], q, v)
+        info["steps"] = steps
+        info["evaluations"] = steps + 1
     else:
         from scipy.integrate import solve_ivp
 
@@ -193,8 +231,13 @@ def simulate(
             return np.concatenate([qd, vd])
 
         sol = solve_ivp(f, (0.0, t[-1]), np.concatenate([q0, v0]), method=method, t_eval=t, rtol=rtol, atol=atol)
-        if not sol.success:
-            raise SimulationError(float(sol.t[-1]) if sol.t.size else 0.0, sol.message)
+        if not sol.success or not np.isfinite(sol.y).all():
+            t_fail = float(sol.t[-1]) if sol.t.size else 0.0
+            ok = np.isfinite(sol.y).all(axis=0)
+            last = sol.y[:, ok][:, -1] if ok.any() else np.concatenate([q0, v0])
+            raise SimulationError(
+                t_fail, f"{sol.message}; " + divergence_report(plant, [(q0, v0), (last[:n], last[n:])], dt, method)
+            )
         Q[:] = sol.y[:n].T
         V[:] = sol.y[n:].T
         for i in range(steps + 1):
@@ -209,6 +252,79 @@ def simulate(
     return Trajectory(plant, t, Q, V, QD, TAU, EE, wall, info)
 
 
+def damping_rates(plant, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Damping-to-inertia rates λ [1/s] of the viscous modes and the coordinate that dominates each.
+
+    The modes solve (Fᵀ D F) x = λ K x: along x the damping alone gives v' = -λ v, and an
+    explicit method with step h is stable for it only when h λ stays below its stability
+    limit (2.785 for RK4). Returns (λ sorted decreasing, shape (nv,); the share of each
+    reduced velocity in each mode's kinetic energy, xᵢ (K x)ᵢ, shape (nv, nv), columns summing to 1).
+    """
+    from scipy.linalg import eigh  # noqa: PLC0415
+
+    r = plant._reduced(q, v, "full")
+    FDF = (r.F.T * plant.damping) @ r.F
+    lam, X = eigh(FDF, r.K)
+    order = np.argsort(lam)[::-1]
+    lam, X = lam[order], X[:, order]
+    weight = X * (r.K @ X)  # energy share of each coordinate in each mode (columns sum to 1)
+    return np.maximum(lam, 0.0), weight
+
+
+def divergence_report(plant, states, dt: float, method: str) -> str:
+    """Why a simulation diverged: stiff coordinates, their rates, the largest stable step, remedies.
+
+    Args:
+        plant: The simulated robot.
+        states: (q, v) pairs where the rates are evaluated (the initial and the last finite
+            state); the stiffest one is reported.
+        dt: The step [s].
+        method: The integration method.
+    """
+    msg = "the state diverged (NaN or inf)"
+    best = None
+    for q, v in states:
+        try:
+            rates, dominant = damping_rates(plant, q, v)
+        except Exception:  # noqa: BLE001, S112 (the last finite state may already be singular)
+            continue
+        if best is None or rates.max(initial=0.0) > best[0].max(initial=0.0):
+            best = (rates, dominant)
+    if best is None:
+        return msg + f"; try a smaller dt (now {dt:.3g} s) or method='implicitfast'"
+    rates, dominant = best
+    limit = STABILITY_LIMIT.get(method)
+    names = plant.reduced_velocity_names
+    if limit is not None and rates.max(initial=0.0) * dt > limit:
+        stiff = [j for j in range(len(rates)) if rates[j] * dt > limit]
+        seen, parts = set(), []
+        for j in stiff:
+            for i in np.argsort(-np.abs(dominant[:, j])):
+                if abs(dominant[i, j]) < 0.1:
+                    break
+                if names[i] not in seen:
+                    seen.add(names[i])
+                    parts.append(f"{names[i]} ({rates[j]:.4g} 1/s)")
+        shown = ", ".join(parts[:8]) + (f" and {len(parts) - 8} more" if len(parts) > 8 else "")
+        h_max = limit / rates.max()
+        return (
+            f"{msg}: the viscous joint damping of {len(stiff)} mode(s) is too stiff for {method} at "
+            f"dt = {dt:.3g} s; coordinates (damping-to-inertia rate λ of FᵀDF x = λ K x): {shown}. "
+            f"The largest stable step is {h_max:.3g} s. Remedies: dt <= {h_max:.3g} s, "
+            "method='implicitfast' (damping treated implicitly), locking these joints "
+            "(load(..., locked_joints=[...])) or friction=False"
+        )
+    top = ", ".join(
+        f"{names[int(np.argmax(np.abs(dominant[:, j])))]} ({rates[j]:.4g} 1/s)"
+        for j in range(min(3, len(rates)))
+        if rates[j] > 0
+    )
+    return (
+        f"{msg}; joint damping is not the cause at dt = {dt:.3g} s (largest damping-to-inertia rates: "
+        f"{top or 'none'}): try a smaller dt, an adaptive method ('DOP853'), or check the controller's gains"
+    )
+
+
 def _progress_bar(steps: int, progress: bool | None):
     if progress is None:
         progress = steps > 20000 and sys.stderr.isatty()
@@ -221,4 +337,4 @@ def _progress_bar(steps: int, progress: bool | None):
     return tqdm(total=steps, unit="step", desc="simulate")
 
 
-__all__ = ["METHODS", "Controller", "Trajectory", "simulate"]
+__all__ = ["METHODS", "STABILITY_LIMIT", "Controller", "Trajectory", "damping_rates", "divergence_report", "simulate"]

@@ -104,7 +104,7 @@ def test_wheel_radius_that_cannot_be_inferred(tmp_path):
 def test_wrong_platform_kind_is_explained():
     path = mm_dyn.urdf_directory() / "omni_3dof.urdf"
     # three omni wheels declared as a differential drive: too many constraints
-    with pytest.raises(mm_dyn.PlatformError, match="degrees? of freedom"):
+    with pytest.raises(mm_dyn.PlatformError, match=r"degrees? of freedom"):
         mm_dyn.load(
             path,
             platform=mm_dyn.Omnidirectional([mm_dyn.Wheel(f"wheel{k}_joint", "conventional") for k in (1, 2, 3)]),
