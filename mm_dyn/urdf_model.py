@@ -145,7 +145,7 @@ def append(parent: pin.Model, child: pin.Model, frame: int, placement: pin.SE3, 
 
 
 def wheel_radius_from_urdf(path: Path, joint: str) -> float | None:
-    """Radius of the largest cylinder in the wheel link's collision or visual geometry."""
+    """Radius of the largest cylinder (or, failing that, sphere) in the wheel link's collision or visual geometry."""
     import yourdfpy
 
     try:
@@ -164,11 +164,10 @@ def wheel_radius_from_urdf(path: Path, joint: str) -> float | None:
     link = urdf.link_map.get(j.child)
     if link is None:
         return None
-    radii = [
-        g.geometry.cylinder.radius
-        for g in list(link.collisions) + list(link.visuals)
-        if g.geometry is not None and g.geometry.cylinder is not None
-    ]
+    geoms = [g.geometry for g in list(link.collisions) + list(link.visuals) if g.geometry is not None]
+    radii = [g.cylinder.radius for g in geoms if g.cylinder is not None]
+    if not radii:
+        radii = [g.sphere.radius for g in geoms if g.sphere is not None]
     return max(radii) if radii else None
 
 

@@ -25,7 +25,8 @@ def _radius(joint: str, given: float | None, radii: Mapping[str, float | None], 
     if radius is None or not np.isfinite(radius) or radius <= 0:
         raise WheelError(
             joint,
-            f"its radius cannot be read from the URDF (no cylinder geometry on its link); pass it, e.g. {example}",
+            "its radius cannot be read from the URDF (no cylinder or sphere geometry on its link); "
+            f"pass it, e.g. {example}",
         )
     return float(radius)
 

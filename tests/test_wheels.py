@@ -35,6 +35,8 @@ def build(name: str) -> mm_dyn.MobileManipulator:
         path, dirs = mm_dyn.example_robot_data_urdf("tiago")
         platform = mm_dyn.DifferentialDrive("wheel_left_joint", "wheel_right_joint")
         return mm_dyn.load(path, platform, "arm_tool_link", package_dirs=dirs, locked_joints=["hand_*"])
+    if name == "tiago_dual":
+        return tiago_dual()
     if name in ("z1_omni", "panda_omni"):
         arm, ee = {"z1_omni": ("z1", "gripperStator"), "panda_omni": ("panda", "panda_hand")}[name]
         path, dirs = mm_dyn.example_robot_data_urdf(arm)
@@ -44,7 +46,20 @@ def build(name: str) -> mm_dyn.MobileManipulator:
     raise KeyError(name)
 
 
-ROBOTS = ("mecanum_5dof", "caster_2dof", "tiago_pro", "tiago_hand_locked", "z1_omni", "panda_omni")
+def tiago_dual() -> mm_dyn.MobileManipulator:
+    """tiago_dual: suspension and hands locked, four passive casters (radii from the collision spheres)."""
+    path, dirs = mm_dyn.example_robot_data_urdf("tiago_dual")
+    casters = [
+        mm_dyn.Caster(f"caster_{s}_1_joint", f"caster_{s}_2_joint")
+        for s in ("back_left", "back_right", "front_left", "front_right")
+    ]
+    platform = mm_dyn.DifferentialDrive("wheel_left_joint", "wheel_right_joint", casters=casters)
+    return mm_dyn.load(
+        path, platform, "arm_left_tool_link", package_dirs=dirs, locked_joints=["suspension_*", "hand_*"]
+    )
+
+
+ROBOTS = ("mecanum_5dof", "caster_2dof", "tiago_pro", "tiago_dual", "tiago_hand_locked", "z1_omni", "panda_omni")
 
 
 @pytest.fixture(params=ROBOTS)
