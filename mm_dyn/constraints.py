@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from .caster_basis import CasterBasis, CasterGeometry, rotate, rotate_dphi
 from .exceptions import PlatformError, SingularConfigurationError, WheelError
 from .platforms import Platform
 
@@ -250,12 +251,48 @@ class PlatformConstraint:
             self._G_body = a_b.copy() if len(wk) else np.zeros((0, 3))
             self._W = np.zeros((n_w, 3))
         self.k_kinematic = self._G_body.shape[0]
+        self.caster_basis = None
+        if self.casters:
+            self.caster_basis = self._make_caster_basis(q0)
         if self.platform_frame_constant:
             # F(phi) is linear in (cos phi, sin phi): F = F_k + c F_c + s F_s
             f0, f90, f180 = (self._basis_general(self._q_at_heading(q0, a)) for a in (0.0, math.pi / 2, math.pi))
             self._Fk = 0.5 * (f0 + f180)
             self._Fc = 0.5 * (f0 - f180)
             self._Fs = f90 - self._Fk
+
+    def _make_caster_basis(self, q0: np.ndarray) -> CasterBasis:
+        """Closed-form F with casters (:mod:`mm_dyn.caster_basis`), checked against the Jacobian-based basis."""
+        model = self._model
+        data = model.createData()
+        pin.computeJointJacobians(model, data, q0)
+        geoms = []
+        for c in self.casters:
+            J_s = pin.getJointJacobian(model, data, c.swivel_id, pin.LOCAL_WORLD_ALIGNED)
+            J_w = pin.getJointJacobian(model, data, c.wheel_id, pin.LOCAL_WORLD_ALIGNED)
+            axle = J_w[3:, c.wheel_index] / np.linalg.norm(J_w[3:, c.wheel_index])
+            s_pos = data.oMi[c.swivel_id].translation[:2]
+            w_pos = data.oMi[c.wheel_id].translation[:2]
+            sign = float(np.sign(J_s[5, c.swivel_index]))
+            geoms.append(
+                CasterGeometry(
+                    c.swivel_index, c.wheel_index, s_pos.copy(), sign, w_pos - s_pos, axle[:2].copy(), c.radius
+                )
+            )
+        basis = CasterBasis(self._basis_general(q0), geoms, self.platform.independent == "base")
+        rng = np.random.default_rng(0)
+        for _ in range(3):
+            q = np.zeros(self.n)
+            q[self.configuration_indices] = rng.uniform(-math.pi, math.pi, len(self.configuration_indices))
+            F_closed = rotate(basis.body(q), math.cos(q[2]), math.sin(q[2]), basis.base_in_v)
+            F_jac = self._basis_general(self._to_pin(q))
+            if np.abs(F_closed - F_jac).max() > 1e-9 * max(1.0, np.abs(F_jac).max()):
+                raise PlatformError(
+                    "the casters' closed-form basis disagrees with their Jacobians "
+                    f"(by {np.abs(F_closed - F_jac).max():.3g}); check that each swivel axis is vertical and "
+                    "carries its wheel directly"
+                )
+        return basis
 
     def _q_at_heading(self, q0_pin: np.ndarray, phi: float) -> np.ndarray:
         q = q0_pin.copy()
@@ -422,10 +459,19 @@ class PlatformConstraint:
         return self.basis_at(np.asarray(phi, dtype=float))
 
     def basis_at(self, q: np.ndarray) -> np.ndarray:
-        """F(q) ∈ R^{n×nv} at minimal coordinates q (fast path when :attr:`platform_frame_constant`)."""
+        """F(q) ∈ R^{n×nv} at minimal coordinates q.
+
+        F(phi) = F_k + cos(phi) F_c + sin(phi) F_s when :attr:`platform_frame_constant`,
+        T(phi) Ñ(β) P(phi)ᵀ in closed form with casters (:mod:`mm_dyn.caster_basis`).
+        """
+        phi = q[2]
         if self.platform_frame_constant:
-            phi = q[2]
             return self._Fk + math.cos(phi) * self._Fc + math.sin(phi) * self._Fs
+        cb = self.caster_basis
+        return rotate(cb.body(q), math.cos(phi), math.sin(phi), cb.base_in_v)
+
+    def basis_general(self, q: np.ndarray) -> np.ndarray:
+        """F(q) from the Jacobian-based A(q) (-A_d⁻¹ A_i), for any platform: the reference for the fast paths."""
         return self._basis_general(self._to_pin(q))
 
     def basis_derivative(self, phi: float, phi_dot: float) -> np.ndarray:
@@ -438,6 +484,14 @@ class PlatformConstraint:
         """F'(q, q') ∈ R^{n×nv} [1/s]: F'[dependent] = -A_d⁻¹ Ȧ F, F'[independent] = 0 (exact)."""
         if self.platform_frame_constant:
             return self.basis_derivative(q[2], qdot[2])
+        cb = self.caster_basis
+        c, s = math.cos(q[2]), math.sin(q[2])
+        N, parts = cb.body_and_partials(q)
+        dN = sum(qdot[i] * d for i, d in parts.items())
+        return qdot[2] * rotate_dphi(N, c, s, cb.base_in_v) + rotate(dN, c, s, cb.base_in_v)
+
+    def basis_dot_general(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+        """F'(q, q') from the Jacobian-based A and Ȧ: the reference for :meth:`basis_dot`."""
         qp = self._to_pin(q)
         A, dA = self._all_rows(qp, qdot)
         A, dA = A[self.row_indices], dA[self.row_indices]
@@ -461,12 +515,12 @@ class PlatformConstraint:
             phi = q[2]
             out[2] = math.cos(phi) * self._Fs - math.sin(phi) * self._Fc
             return out
-        qp = self._to_pin(q)
-        A = self.matrix(qp)
-        F = self._basis_general(qp)
-        dA = self.matrix_partials(q)
-        for i in self.configuration_indices:
-            out[i, self._dep] = -self._solve_dependent(A, dA[i] @ F)
+        cb = self.caster_basis
+        c, s = math.cos(q[2]), math.sin(q[2])
+        N, parts = cb.body_and_partials(q)
+        out[2] = rotate_dphi(N, c, s, cb.base_in_v)
+        for i, d in parts.items():
+            out[i] = rotate(d, c, s, cb.base_in_v)
         return out
 
     # -- wheel-free (kinematic) form ------------------------------------------------------------

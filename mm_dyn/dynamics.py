@@ -208,15 +208,15 @@ class DynamicsMixin:
         self._E_rows = self.input_indices
         # Fast path of the full model (see _body_frame_model): nu = Ñ mu, with Ñ = F(phi = 0)
         # constant and mu = v with its base part (if any) rotated into the platform frame.
-        # It holds only when the constraint is constant in the platform frame (no casters);
-        # otherwise the full model takes the general path (_reduced).
-        self._fast = self.constraint.platform_frame_constant
-        if not self._fast:
-            self._kron = None
-            return
+        # With casters (constraint not constant in the platform frame) Ñ = Ñ(β) in closed form
+        # (mm_dyn.caster_basis) and the RNEA takes the acceleration Ñ' mu; the other variants
+        # take the general path (_reduced).
+        self._fast = True
+        self._caster_basis = self.constraint.caster_basis
         self._body_model = _body_frame_model(m)
         self._body_data = self._body_model.createData()
-        self._N = np.ascontiguousarray(self.constraint.basis(0.0))
+        q0 = np.zeros(self.n)
+        self._N = np.ascontiguousarray(self.constraint.basis_at(q0))
         self._NT = np.ascontiguousarray(self._N.T)
         self._base_in_v = self.platform.independent == "base"
         self._base_inputs = bool(len(self._E_rows)) and self._E_rows[0] == 0
@@ -237,6 +237,8 @@ class DynamicsMixin:
             self._nv2 = nv2
         only_base_dependent = set(self.constraint.dependent_indices.tolist()) <= set(range(3))
         self._block = self._kron is None and not self._base_in_v and only_base_dependent
+        if self._caster_basis is not None:
+            self._kron, self._block = None, False
         self._N_base = np.ascontiguousarray(self._N[:3])
         self._N_base_T = np.ascontiguousarray(self._N_base.T)
 
@@ -424,7 +426,13 @@ class DynamicsMixin:
             # free planar base: (F_x, F_y) are world-frame forces; the fast path works in the platform frame
             tau = tau.copy()
             tau[0], tau[1] = c * tau[0] + s * tau[1], -s * tau[0] + c * tau[1]
-        nu = self._N @ mu
+        cb = self._caster_basis
+        if cb is None:
+            N = self._N
+            nu = N @ mu
+            acc = self._zeros_body
+        else:
+            N, nu, acc = cb.body_and_drift(q, mu)  # acc = Ñ' mu
         qb = self._qb
         qb[0] = q[0]
         qb[1] = q[1]
@@ -432,7 +440,7 @@ class DynamicsMixin:
         qb[3] = s
         qb[4:] = q[3:]
         model, data = self._body_model, self._body_data
-        h = pin.rnea(model, data, qb, nu, self._zeros_body)
+        h = pin.rnea(model, data, qb, nu, acc)
         M = pin.crba(model, data, qb)
         if self._has_friction:
             h = h + self._damping * nu
@@ -444,6 +452,9 @@ class DynamicsMixin:
             A = M[:, 3:] + M[:, :3] @ self._N_base
             K = A[3:] + self._N_base_T @ A[:3]
             b = self._S_body @ tau - (h[3:] + self._N_base_T @ h[:3])
+        elif cb is not None:
+            K = N.T @ M @ N
+            b = N[self._E_rows].T @ tau - N.T @ h
         else:
             K = self._NT @ M @ self._N
             b = self._S_body @ tau - self._NT @ h

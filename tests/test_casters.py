@@ -94,3 +94,21 @@ def test_powered_casters_make_an_over_actuated_omnidirectional_base_with_least_n
         np.testing.assert_allclose(r.S @ tau, r.K @ vdot - r.C, atol=1e-9)
         np.testing.assert_allclose(tau, np.linalg.pinv(r.S) @ (r.K @ vdot - r.C), atol=1e-9)  # least norm
         np.testing.assert_allclose(robot.forward_dynamics(q, v, tau), vdot, atol=1e-9)
+
+
+@pytest.mark.parametrize("name", ["caster_2dof", "tiago_dual"])
+def test_closed_form_caster_basis_equals_the_jacobian_based_one(name):
+    """F, F' in closed form (fast path) against -A_d⁻¹ A_i and -A_d⁻¹ Ȧ F from Pinocchio Jacobians."""
+    from .test_wheels import build
+
+    robot = build(name)
+    cons = robot.constraint
+    assert not cons.platform_frame_constant and cons.caster_basis is not None
+    rng = np.random.default_rng(8)
+    for _ in range(10):
+        q = robot.random_configuration(rng)
+        qdot = robot.qdot(q, rng.normal(size=robot.nv))
+        np.testing.assert_allclose(cons.basis_at(q), cons.basis_general(q), atol=1e-12)
+        np.testing.assert_allclose(cons.basis_dot(q, qdot), cons.basis_dot_general(q, qdot), atol=1e-11)
+    with pytest.raises(mm_dyn.PlatformError, match="swivel angles"):
+        cons.basis(0.3)

@@ -1,0 +1,180 @@
+"""Closed-form null-space basis of a platform with castor wheels, in the platform frame.
+
+With casters the constraint is no longer constant in the platform frame, but
+it depends on the heading phi and the caster swivel angles β alone, and the
+dependence on phi is a rotation:
+
+.. math:: F(q) = T(\\varphi)\\,\\tilde N(\\beta)\\,P(\\varphi)^T
+
+where T rotates the base rows (x', y') from the platform frame to the world,
+P the base part of v (for a reduced velocity that holds the base rates), and
+Ñ(β) is the basis in the platform frame. Its bolted-wheel, base and mimic rows
+are constant; the rows of caster c are G_c(β_c) ν_b with ν_b = (ẋ_b, ẏ_b, φ')
+the platform-frame base velocity. For a caster with swivel axis through s
+(sign σ = ±1 of its vertical axis), contact offset ρ(β) = R(σβ) ρ_0 from the
+axis, wheel axle a(β) = R(σβ) a_0, rolling direction t = z × a and radius r,
+the contact centre c = s + ρ moves at u = U(c) ν_b, U = [[1, 0, -c_y], [0, 1, c_x]], and
+rolling without slip in both directions gives
+
+.. math::
+    \\dot\\beta = -\\frac{a^T U \\nu_b}{\\sigma\\, a\\cdot(z\\times\\rho)}, \\qquad
+    \\dot\\theta = -\\frac{t^T U \\nu_b + \\sigma\\, t\\cdot(z\\times\\rho)\\,\\dot\\beta}{r}
+
+(a zero trail, ρ = 0, leaves β̇ undetermined). ∂G_c/∂β_c follows by the
+product and quotient rules with a' = σ z×a, t' = σ z×t, ρ' = c' = σ z×ρ, so Ñ'
+and ∂F/∂β are exact. Used by :class:`~mm_dyn.constraints.PlatformConstraint`
+as its fast path with casters, checked there against the Jacobian-based basis.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def _zc(a: np.ndarray) -> np.ndarray:
+    """z × a for a planar vector a, shape (2,)."""
+    return np.array([-a[1], a[0]])
+
+
+@dataclass(frozen=True)
+class CasterGeometry:
+    """Planar geometry of one caster in the platform frame at β = 0.
+
+    Attributes:
+        swivel_index: Index of β in q.
+        wheel_index: Index of θ in q.
+        axis_point: Swivel axis position s, shape (2,) [m].
+        sign: σ = +1 (swivel axis +z) or -1.
+        offset: Contact offset ρ_0 from the swivel axis, shape (2,) [m].
+        axle: Wheel axle a_0 (signed like the joint axis), shape (2,).
+        radius: Wheel radius r [m].
+    """
+
+    swivel_index: int
+    wheel_index: int
+    axis_point: np.ndarray
+    sign: float
+    offset: np.ndarray
+    axle: np.ndarray
+    radius: float
+
+    def rows(self, beta: float) -> tuple[np.ndarray, np.ndarray]:
+        """G(β) ∈ R^{2×3} (rows β', θ' per unit ν_b) and dG/dβ (scalar arithmetic: called per step)."""
+        sg = self.sign
+        cb, sb = math.cos(sg * beta), math.sin(sg * beta)
+        a0x, a0y = self.axle
+        r0x, r0y = self.offset
+        ax, ay = cb * a0x - sb * a0y, sb * a0x + cb * a0y
+        rx, ry = cb * r0x - sb * r0y, sb * r0x + cb * r0y
+        tx, ty = -ay, ax  # t = z × a
+        cx, cy = self.axis_point[0] + rx, self.axis_point[1] + ry
+        dax, day = -sg * ay, sg * ax  # a' = σ z × a
+        dtx, dty = -sg * ty, sg * tx
+        drx, dry = -sg * ry, sg * rx  # ρ' = c' = σ z × ρ
+        zrx, zry = -ry, rx  # z × ρ
+        dzrx, dzry = -dry, drx
+        den = sg * (ax * zrx + ay * zry)
+        dden = sg * (dax * zrx + day * zry + ax * dzrx + ay * dzry)
+        # a^T U and its derivative, U = [[1, 0, -c_y], [0, 1, c_x]]
+        n0, n1, n2 = ax, ay, -ax * cy + ay * cx
+        dn0, dn1, dn2 = dax, day, -dax * cy + day * cx - ax * dry + ay * drx
+        inv = 1.0 / den
+        gb = (-n0 * inv, -n1 * inv, -n2 * inv)
+        dgb = tuple(-(dn * den - nn * dden) * inv * inv for nn, dn in ((n0, dn0), (n1, dn1), (n2, dn2)))
+        k = sg * (tx * zrx + ty * zry)
+        dk = sg * (dtx * zrx + dty * zry + tx * dzrx + ty * dzry)
+        m0, m1, m2 = tx, ty, -tx * cy + ty * cx
+        dm0, dm1, dm2 = dtx, dty, -dtx * cy + dty * cx - tx * dry + ty * drx
+        ir = 1.0 / self.radius
+        gt = (-(m0 + k * gb[0]) * ir, -(m1 + k * gb[1]) * ir, -(m2 + k * gb[2]) * ir)
+        dgt = tuple(
+            -(dm + dk * g + k * dg) * ir
+            for dm, g, dg in ((dm0, gb[0], dgb[0]), (dm1, gb[1], dgb[1]), (dm2, gb[2], dgb[2]))
+        )
+        return np.array([gb, gt]), np.array([dgb, dgt])
+
+
+def rotate(X: np.ndarray, c: float, s: float, base_in_v: bool) -> np.ndarray:
+    """T(phi) X P(phi)ᵀ: base rows 0, 1 rotated to the world; base columns too when v holds the base rates."""
+    out = X.copy()
+    out[0], out[1] = c * X[0] - s * X[1], s * X[0] + c * X[1]
+    if base_in_v:
+        o0, o1 = out[:, 0].copy(), out[:, 1].copy()
+        out[:, 0], out[:, 1] = c * o0 - s * o1, s * o0 + c * o1
+    return out
+
+
+def rotate_dphi(X: np.ndarray, c: float, s: float, base_in_v: bool) -> np.ndarray:
+    """d/dphi of :func:`rotate` at fixed X."""
+    rows_d = np.zeros_like(X)
+    rows_d[0], rows_d[1] = -s * X[0] - c * X[1], c * X[0] - s * X[1]
+    if not base_in_v:
+        return rows_d
+
+    def cols(Y, cc, ss):
+        out = Y.copy()
+        y0, y1 = Y[:, 0].copy(), Y[:, 1].copy()
+        out[:, 0], out[:, 1] = cc * y0 - ss * y1, ss * y0 + cc * y1
+        return out
+
+    def cols_d(Y):
+        out = np.zeros_like(Y)
+        y0, y1 = Y[:, 0], Y[:, 1]
+        out[:, 0], out[:, 1] = -s * y0 - c * y1, c * y0 - s * y1
+        return out
+
+    rows = X.copy()
+    rows[0], rows[1] = c * X[0] - s * X[1], s * X[0] + c * X[1]
+    return cols(rows_d, c, s) + cols_d(rows)
+
+
+class CasterBasis:
+    """Ñ(β), Ñ' and ∂Ñ/∂β of a platform with casters (see the module docstring).
+
+    Args:
+        N0: Platform-frame basis at phi = 0 and β = 0, shape (n, nv) (its caster rows are replaced).
+        casters: The casters' :class:`CasterGeometry`.
+        base_in_v: Whether v holds the base rates (x', y', phi').
+    """
+
+    def __init__(self, N0: np.ndarray, casters: list[CasterGeometry], base_in_v: bool) -> None:
+        self.N0 = N0
+        self.casters = casters
+        self.base_in_v = base_in_v
+        self._nu_b = np.ascontiguousarray(N0[:3])  # ν_b = N0[:3] mu (constant)
+
+    def body(self, q: np.ndarray) -> np.ndarray:
+        """Ñ(β) ∈ R^{n×nv}."""
+        return self.body_and_partials(q)[0]
+
+    def body_and_partials(self, q: np.ndarray) -> tuple[np.ndarray, dict[int, np.ndarray]]:
+        """(Ñ(β), {swivel index i: ∂Ñ/∂β_i})."""
+        N = self.N0.copy()
+        parts = {}
+        for g in self.casters:
+            G, dG = g.rows(q[g.swivel_index])
+            rows = [g.swivel_index, g.wheel_index]
+            N[rows] = G @ self._nu_b
+            d = np.zeros_like(self.N0)
+            d[rows] = dG @ self._nu_b
+            parts[g.swivel_index] = d
+        return N, parts
+
+    def body_and_drift(self, q: np.ndarray, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(Ñ(β), nu = Ñ mu, Ñ' mu) along nu, with β' = nu[swivel] (the fast path's per-step call)."""
+        N = self.N0.copy()
+        drift = np.zeros(N.shape[0])
+        nu_b = self._nu_b @ mu
+        for g in self.casters:
+            G, dG = g.rows(q[g.swivel_index])
+            rows = [g.swivel_index, g.wheel_index]
+            N[rows] = G @ self._nu_b
+            drift[rows] = (G[0] @ nu_b) * (dG @ nu_b)
+        return N, N @ mu, drift
+
+    def partials(self, q: np.ndarray) -> dict[int, np.ndarray]:
+        """{swivel index i: ∂Ñ/∂β_i}."""
+        return self.body_and_partials(q)[1]
