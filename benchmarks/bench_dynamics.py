@@ -19,7 +19,7 @@ import mm_dyn
 
 
 def robots():
-    for name in ("planar_2dof", "omni_3dof", "omni_3dof_real"):
+    for name in ("planar_2dof", "omni_3dof", "omni_3dof_real", "mecanum_5dof", "caster_2dof"):
         yield name, mm_dyn.load(name)
     path, dirs = mm_dyn.example_robot_data_urdf("tiago")
     yield (
@@ -29,6 +29,26 @@ def robots():
             platform=mm_dyn.DifferentialDrive("wheel_left_joint", "wheel_right_joint"),
             end_effector="arm_tool_link",
             package_dirs=dirs,
+        ),
+    )
+    path, dirs = mm_dyn.example_robot_data_urdf("tiago_pro")
+    mecanum = mm_dyn.Mecanum(
+        "wheel_front_left_joint", "wheel_front_right_joint", "wheel_rear_left_joint", "wheel_rear_right_joint"
+    )
+    yield "tiago_pro", mm_dyn.load(path, mecanum, "arm_left_tool_link", package_dirs=dirs)
+    path, dirs = mm_dyn.example_robot_data_urdf("tiago_dual")
+    casters = [
+        mm_dyn.Caster(f"caster_{s}_1_joint", f"caster_{s}_2_joint")
+        for s in ("back_left", "back_right", "front_left", "front_right")
+    ]
+    yield (
+        "tiago_dual",
+        mm_dyn.load(
+            path,
+            mm_dyn.DifferentialDrive("wheel_left_joint", "wheel_right_joint", casters=casters),
+            "arm_left_tool_link",
+            package_dirs=dirs,
+            locked_joints=["suspension_*", "hand_*"],
         ),
     )
 
@@ -75,7 +95,11 @@ def main() -> None:
             f"{name:<16}{robot.n:>4}{robot.nv:>4}{t_aba:>10.2f}{t_fd:>10.2f}{t_fd / t_aba:>7.2f}{t_crba:>10.2f}"
             f"{t_M:>9.2f}{t_red:>10.2f}{rk4:>13.0f}"
         )
-    print("\nratio = forward_dynamics / pin.aba on the unconstrained model (targets: planar_2dof <= 4, tiago <= 3)")
+    print(
+        "\nratio = forward_dynamics / pin.aba on the unconstrained model (targets: planar_2dof <= 4, tiago <= 3, "
+        "mecanum_5dof <= 4, tiago_dual <= 4)"
+    )
+    print("tiago_pro: mecanum wheels, mimic grippers; tiago_dual: suspension and hands locked, four passive casters")
     print("RK4 steps/s: plant only, zero input, 4 forward-dynamics calls per step")
 
 
