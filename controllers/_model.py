@@ -59,9 +59,9 @@ class InverseDynamics:
         if self.model != "full":
             return robot.reduced_dynamics(q, v, self.model).inverse(vdot)
         cons = robot.constraint
-        F = cons.basis(q[2])
+        F = cons.basis_at(q)
         qdot = F @ v
-        acc = F @ vdot + cons.basis_derivative(q[2], qdot[2]) @ v
+        acc = F @ vdot + cons.basis_dot(q, qdot) @ v
         b = pin.rnea(robot.model, self._data, robot.to_pinocchio(q), qdot, acc) + robot.damping * qdot
         S = F[robot.input_indices].T
         rhs = F.T @ b
@@ -152,9 +152,9 @@ class ReferenceDynamics:
         """The terms at state (q, v) for the reference velocity v_r and acceleration v_r' (each (nv,))."""
         robot, mdl, data = self.robot, self.robot.model, self._data
         cons = robot.constraint
-        F = cons.basis(q[2])
+        F = cons.basis_at(q)
         qdot = F @ v
-        Fd = cons.basis_derivative(q[2], qdot[2])
+        Fd = cons.basis_dot(q, qdot)
         b = F @ v_r
         acc = F @ vdot_r + Fd @ v_r
         qp = robot.to_pinocchio(q)

@@ -92,6 +92,34 @@ def require_integrable(robot: MobileManipulator, law: str) -> None:
         )
 
 
+def require_fully_actuated(robot: MobileManipulator, law: str, samples: int = 3) -> None:
+    """Raise unless S = Fᵀ E has full row rank nv, so that any v' has an input τ.
+
+    Passive joints (``passive_joints=``), passive casters that leave the base
+    under-actuated, or a platform whose inputs do not reach every reduced
+    velocity make S rank-deficient: a law that inverts S (computed torque,
+    sliding mode) would then silently apply the least-squares torque.
+
+    Raises:
+        ControlLawNotApplicableError: S has rank < nv at a sampled configuration.
+    """
+    rng = np.random.default_rng(0)
+    for _ in range(samples):
+        q = robot.random_configuration(rng)
+        S = robot.F(q)[robot.input_indices].T
+        rank = np.linalg.matrix_rank(S)
+        if rank < robot.nv:
+            missing = [n for n in robot.reduced_velocity_names if n not in robot.input_names]
+            raise ControlLawNotApplicableError(
+                law,
+                f"robot {robot.name!r} is under-actuated: S = Fᵀ E has rank {rank} < nv = {robot.nv}, so some "
+                "accelerations need inputs that do not exist (unactuated reduced velocities: "
+                + (", ".join(missing[:6]) or "none")
+                + "); lock those joints (locked_joints=[...]), actuate them, or use a law on fewer outputs "
+                "(LinearizingDecouplingController)",
+            )
+
+
 def as_gain_matrix(name: str, value, size: int, *, what: str = "gain") -> np.ndarray:
     """A symmetric positive definite gain matrix ∈ R^{size×size} from a scalar, a vector or a matrix.
 
@@ -164,5 +192,6 @@ __all__ = [
     "as_gain_matrix",
     "as_positive_vector",
     "as_state",
+    "require_fully_actuated",
     "require_integrable",
 ]

@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._model import InverseDynamics
-from .base import Controller, as_gain_matrix, as_state, require_integrable
+from .base import Controller, as_gain_matrix, as_state, require_fully_actuated, require_integrable
 from .references import Reference, as_reference
 
 
@@ -49,6 +49,7 @@ class ComputedTorqueController(Controller):
     def __init__(self, robot, reference: Reference, lam=2.0, *, model: str = "full") -> None:
         super().__init__(robot, model)
         require_integrable(robot, "ComputedTorqueController")
+        require_fully_actuated(robot, "ComputedTorqueController")
         self.reference = as_reference(reference, robot.nv, "reference")
         self.Lambda = as_gain_matrix("lam", lam, robot.nv)
         self._K_d = 2.0 * self.Lambda

@@ -43,7 +43,7 @@ import numpy as np
 from mm_dyn.exceptions import InvalidArgumentError
 
 from ._model import ReferenceDynamics, ReferenceTerms
-from .base import Controller, as_gain_matrix, as_positive_vector, as_state, require_integrable
+from .base import Controller, as_gain_matrix, as_positive_vector, as_state, require_fully_actuated, require_integrable
 from .references import Reference, as_reference
 
 
@@ -109,6 +109,7 @@ class SlidingModeController(Controller):
     ) -> None:
         super().__init__(robot, model)
         require_integrable(robot, "SlidingModeController")
+        require_fully_actuated(robot, "SlidingModeController")
         nv = robot.nv
         self.reference = as_reference(reference, nv, "reference")
         self.Lambda = as_gain_matrix("lam", lam, nv)

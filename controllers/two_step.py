@@ -214,9 +214,9 @@ class TwoStepController(Controller):
     def step2(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """u ∈ R^{nv} of Eq. (65): the reduced acceleration v' that step 1 should produce."""
         cons = self.robot.constraint
-        F = cons.basis(q[2])
+        F = cons.basis_at(q)
         qdot = F @ v
-        Fdot_v = cons.basis_derivative(q[2], qdot[2]) @ v
+        Fdot_v = cons.basis_dot(q, qdot) @ v
         out = self.outputs.evaluate(q, qdot)
         M_star = out.H @ F
         Mdot_x3 = out.H @ Fdot_v + out.drift
