@@ -11,6 +11,12 @@ controller::
 """
 
 from .constraints import PlatformConstraint, ResolvedWheel
+from .derivatives import (
+    DerivativesNotAvailableError,
+    ForwardDynamicsDerivatives,
+    InverseDynamicsDerivatives,
+    Linearization,
+)
 from .dynamics import MODEL_VARIANTS, PartitionedDynamics, ReducedDynamics
 from .exceptions import (
     FrameNotFoundError,
@@ -35,10 +41,14 @@ __version__ = "0.1.0"
 
 __all__ = [
     "MODEL_VARIANTS",
+    "DerivativesNotAvailableError",
     "DifferentialDrive",
+    "ForwardDynamicsDerivatives",
     "FrameNotFoundError",
     "InvalidArgumentError",
+    "InverseDynamicsDerivatives",
     "JointNotFoundError",
+    "Linearization",
     "MmDynError",
     "MobileManipulator",
     "ModelVariantError",

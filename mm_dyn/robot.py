@@ -24,6 +24,7 @@ import pinocchio as pin
 
 from ._validation import as_positive, as_vector
 from .constraints import BASE, PlatformConstraint, ResolvedWheel
+from .derivatives import DerivativesMixin
 from .dynamics import MODEL_VARIANTS, DynamicsMixin
 from .exceptions import (
     FrameNotFoundError,
@@ -172,7 +173,7 @@ def _wheel_radius_from_urdf(path: Path, joint: str) -> float | None:
     return max(radii) if radii else None
 
 
-class MobileManipulator(KinematicsMixin, DynamicsMixin):
+class MobileManipulator(KinematicsMixin, DynamicsMixin, DerivativesMixin):
     """A mobile manipulator: Pinocchio model, minimal coordinates, constraints, dynamics.
 
     Build one with :func:`load` or :func:`compose`.

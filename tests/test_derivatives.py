@@ -1,0 +1,119 @@
+"""Analytic derivatives of the reduced dynamics against central finite differences of forward_dynamics."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import mm_dyn
+from mm_dyn.derivatives import DerivativesNotAvailableError
+
+from .conftest import make_robot, random_state
+
+ROBOTS = ("planar_2dof", "omni_3dof", "omni_3dof_real", "omni_platform", "free_base", "tiago", "omni_ur5")
+VARIANTS = ("full", "no_coupling", "decoupled")
+N_STATES = 100
+
+
+def _central(f, x, h):
+    """Central finite-difference Jacobian of f at x, one column per entry of x."""
+    cols = []
+    for i in range(len(x)):
+        e = np.zeros(len(x))
+        e[i] = h
+        cols.append((f(x + e) - f(x - e)) / (2 * h))
+    return np.array(cols).T
+
+
+def _rel(a, b):
+    return np.linalg.norm(a - b) / np.linalg.norm(b)
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_forward_derivatives_match_central_differences(name):
+    """∂v'/∂q, ∂v'/∂v, ∂v'/∂τ within 1e-6 (relative, Frobenius) at 100 random states per robot.
+
+    The model variant cycles over the states (34 full, 33 each partial model).
+    """
+    robot = make_robot(name)
+    rng = np.random.default_rng(7)
+    h = 1e-6
+    worst = 0.0
+    for i in range(N_STATES):
+        variant = VARIANTS[i % 3]
+        q, v, tau = random_state(robot, rng)
+        d = robot.forward_dynamics_derivatives(q, v, tau, model=variant)
+        np.testing.assert_allclose(d.vdot, robot.forward_dynamics(q, v, tau, model=variant), rtol=1e-10, atol=1e-10)
+        Jq = _central(lambda x, v=v, tau=tau, m=variant, fd=robot.forward_dynamics: fd(x, v, tau, model=m), q, h)
+        Jv = _central(lambda x, q=q, tau=tau, m=variant, fd=robot.forward_dynamics: fd(q, x, tau, model=m), v, h)
+        Jt = _central(lambda x, q=q, v=v, m=variant, fd=robot.forward_dynamics: fd(q, v, x, model=m), tau, h)
+        worst = max(worst, _rel(d.dvdot_dq, Jq), _rel(d.dvdot_dv, Jv), _rel(d.dvdot_dtau, Jt))
+    assert worst < 1e-6, worst
+
+
+@pytest.mark.parametrize("name", ["planar_2dof", "omni_3dof", "free_base", "tiago", "omni_ur5"])
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_inverse_derivatives(name, variant):
+    """Inverse map: central differences of inverse_dynamics, and the K-form consistency with the forward map."""
+    robot = make_robot(name)
+    rng = np.random.default_rng(11)
+    for _ in range(3):
+        q, v, tau = random_state(robot, rng)
+        vdot = robot.forward_dynamics(q, v, tau, model=variant)
+        d = robot.inverse_dynamics_derivatives(q, v, vdot, model=variant)
+        f = robot.forward_dynamics_derivatives(q, v, tau, model=variant)
+        Jq = _central(lambda x, v=v, a=vdot, inv=robot.inverse_dynamics: inv(x, v, a, model=variant), q, 1e-6)
+        Jv = _central(lambda x, q=q, a=vdot, inv=robot.inverse_dynamics: inv(q, x, a, model=variant), v, 1e-6)
+        Ja = _central(lambda x, q=q, v=v, inv=robot.inverse_dynamics: inv(q, v, x, model=variant), vdot, 1e-6)
+        assert _rel(d.dtau_dq, Jq) < 1e-6
+        assert _rel(d.dtau_dv, Jv) < 1e-6
+        assert _rel(d.dtau_dvdot, Ja) < 1e-6
+        # S τ = K v' - C: S ∂τ/∂v' = K, and along the forward map S ∂τ/∂x = -K ∂v'/∂x
+        S = robot.reduced_dynamics(q, v, model=variant).S
+        np.testing.assert_allclose(S @ d.dtau_dvdot, f.K, rtol=1e-9, atol=1e-9 * np.abs(f.K).max())
+        scale = np.abs(f.K @ f.dvdot_dq).max() + 1.0
+        np.testing.assert_allclose(S @ d.dtau_dq, -f.K @ f.dvdot_dq, atol=1e-8 * scale)
+        np.testing.assert_allclose(S @ d.dtau_dv, -f.K @ f.dvdot_dv, atol=1e-8 * scale)
+        if S.shape[0] == S.shape[1]:
+            np.testing.assert_allclose(d.dtau_dvdot @ f.dvdot_dtau, np.eye(robot.nu), atol=1e-9)
+
+
+@pytest.mark.parametrize("name", ["planar_2dof", "omni_3dof", "tiago"])
+def test_linearize(name):
+    """(A, B) of x' = [F v; v'] against central differences, including ∂(F(q) v)/∂q."""
+    robot = make_robot(name)
+    rng = np.random.default_rng(3)
+    n = robot.n
+
+    def f(x, tau):
+        q, v = x[:n], x[n:]
+        return np.concatenate([robot.qdot(q, v), robot.forward_dynamics(q, v, tau)])
+
+    for _ in range(3):
+        q, v, tau = random_state(robot, rng)
+        lin = robot.linearize(q, v, tau)
+        A, B = lin
+        x = np.concatenate([q, v])
+        np.testing.assert_allclose(lin.f, f(x, tau), rtol=1e-12, atol=1e-12)
+        assert _rel(A, _central(lambda y, tau=tau: f(y, tau), x, 1e-6)) < 1e-6
+        assert _rel(B, _central(lambda u, x=x: f(x, u), tau, 1e-6)) < 1e-6
+        # the kinematic rows alone: ∂(F v)/∂q only through the heading
+        dFv = _central(lambda y, v=v: robot.qdot(y, v), q, 1e-6)
+        np.testing.assert_allclose(A[:n, :n], dFv, atol=1e-8)
+
+
+def test_bad_input_and_unsupported_basis(monkeypatch):
+    robot = make_robot("planar_2dof")
+    q, v, tau = robot.neutral(), np.zeros(robot.nv), np.zeros(robot.nu)
+    with pytest.raises(mm_dyn.ShapeError):
+        robot.forward_dynamics_derivatives(q[:-1], v, tau)
+    with pytest.raises(mm_dyn.NonFiniteError):
+        robot.linearize(q, np.full(robot.nv, np.nan), tau)
+    with pytest.raises(mm_dyn.ModelVariantError):
+        robot.forward_dynamics_derivatives(q, v, tau, model="rigid")
+    # a robot whose wheel kind makes F depend on more than phi is refused, not answered wrongly
+    other = mm_dyn.load("planar_2dof")
+    wheel = other.wheels[0]
+    monkeypatch.setattr(other, "wheels", (type(wheel)(**{**wheel.__dict__, "kind": "caster"}), *other.wheels[1:]))
+    with pytest.raises(DerivativesNotAvailableError, match="caster"):
+        other.forward_dynamics_derivatives(q, v, tau)
