@@ -114,8 +114,16 @@ class Linearization:
 
 def _sym(M: np.ndarray) -> np.ndarray:
     """The symmetric matrix of which Pinocchio filled the upper triangle."""
-    U = np.triu(M)
-    return U + np.triu(U, 1).T
+    n = M.shape[0]
+    il = _TRIL.get(n)
+    if il is None:
+        il = _TRIL[n] = np.tril_indices(n, -1)
+    out = M.copy()
+    out[il] = out.T[il]
+    return out
+
+
+_TRIL: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
 
 class DerivativesMixin:
@@ -228,7 +236,7 @@ class DerivativesMixin:
 
     def _fd_derivatives(self, q, v, tau, variant) -> ForwardDynamicsDerivatives:
         if variant == "full":
-            vdot = self.forward_dynamics(q, v, tau)
+            return self._fd_derivatives_full(q, v, tau)
         else:
             vdot = self._reduced(q, v, variant).forward(tau)
         F, dF, tau_id, dID_dq, dID_dv, M = self._partials(q, v, vdot, variant)
@@ -245,6 +253,41 @@ class DerivativesMixin:
         sol = _spd_solve(K, rhs)
         n, nv = self.n, self.nv
         return ForwardDynamicsDerivatives(vdot, -sol[:, :n], -sol[:, n : n + nv], sol[:, n + nv :], K)
+
+    def _fd_derivatives_full(self, q, v, tau) -> ForwardDynamicsDerivatives:
+        """:meth:`_fd_derivatives` of the full model with fewer temporaries (same equations)."""
+        Fk, Fc, Fs = self._basis_parts()
+        c, s = math.cos(q[2]), math.sin(q[2])
+        F = Fk + c * Fc + s * Fs
+        dF = c * Fs - s * Fc
+        qdot = F @ v
+        phidot = qdot[2]
+        dFv = dF @ v
+        vdot = self._fd_full(q, v, tau)
+        a = F @ vdot + phidot * dFv
+        dq, dv, Mu = pin.computeRNEADerivatives(self.model, self.data, self._to_pin(q), qdot, a)
+        M = _sym(Mu)
+        n, nv, nu = self.n, self.nv, self.nu
+        E = self._E_rows
+        f_c = self.data.tau.copy()  # the constraint force Aᵀλ = ID - E τ
+        JvF = dv @ F
+        if self._has_friction:
+            f_c += self._damping * qdot
+            JvF += self._damping[:, None] * F
+        f_c[E] -= tau
+        # ∂q''/∂phi with v' held, and ∂q''/∂v
+        da_dphi = dF @ vdot - phidot * ((c * Fc + s * Fs) @ v) + (dF[2] @ v) * dFv
+        MF = M @ F
+        rhs = np.empty((nv, n + nv + nu))
+        rhs[:, :n] = F.T @ dq
+        rhs[:, 2] += F.T @ (dv @ dFv + (self._damping * dFv if self._has_friction else 0.0) + M @ da_dphi)
+        rhs[:, 2] += dF.T @ f_c
+        rhs[:, n : n + nv] = F.T @ (JvF + phidot * (M @ dF) + np.outer(M @ dFv, F[2]))
+        rhs[:, n + nv :] = -F[E].T
+        K = F.T @ MF
+        sol = _spd_solve(K, rhs)
+        self._last_kinematics = (qdot, F, dFv)
+        return ForwardDynamicsDerivatives(vdot, -sol[:, :n], -sol[:, n : n + nv], -sol[:, n + nv :], K)
 
     def inverse_dynamics_derivatives(
         self, q: np.ndarray, v: np.ndarray, vdot: np.ndarray, model: str = "full"

@@ -1,0 +1,234 @@
+"""Crocoddyl action models of the reduced dynamics of a mobile manipulator.
+
+State x = [q; v] ∈ R^{n+nv} (minimal coordinates and reduced velocity), control τ ∈ R^{nu}.
+
+- :func:`differential_action_model` → a ``crocoddyl.DifferentialActionModelAbstract`` whose
+  ``calc`` returns the reduced acceleration v' of K v' = S τ + C (Eq. 11) and the running
+  cost, and whose ``calcDiff`` returns ∂v'/∂x, ∂v'/∂τ (analytic, see
+  :mod:`mm_dyn.derivatives`) and the cost derivatives;
+- :func:`integrated_action_model` → a ``crocoddyl.ActionModelAbstract`` that advances
+  x' = f(x, τ) = [F(q) v; v'] over dt with explicit Euler, x⁺ = x + dt f(x, τ), or classical
+  Runge-Kutta 4 with τ held over the step, and charges dt·ℓ(x, τ).
+
+Crocoddyl's own integrated models assume q' = v; here q' = F(q) v, so the integration
+and its Jacobians (∂x⁺/∂x, ∂x⁺/∂τ by the chain rule through every stage) are written out.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..exceptions import InvalidArgumentError
+from ._crocoddyl import require_crocoddyl
+from .costs import CostEvaluation, CostTerm, effort_limits
+
+crocoddyl = require_crocoddyl()
+
+INTEGRATORS: tuple[str, ...] = ("euler", "rk4")
+
+
+def reduced_state(robot):
+    """``crocoddyl.StateVector`` of x = [q; v] with nq = n and nv = nv of the robot."""
+    state = crocoddyl.StateVector(robot.n + robot.nv)
+    state.nq = robot.n
+    state.nv = robot.nv
+    return state
+
+
+def _costs_value(costs, q, v, u) -> float:
+    return sum(c.value(q, v, u) for c in costs)
+
+
+def _costs_derivatives(costs, nx, nu, q, v, u):
+    acc = CostEvaluation(0.0, np.zeros(nx), np.zeros(nu), np.zeros((nx, nx)), np.zeros((nu, nu)), np.zeros((nx, nu)))
+    for c in costs:
+        c.accumulate(q, v, u, acc)
+    return acc.value, acc.Lx, acc.Lu, acc.Lxx, acc.Luu, acc.Lxu
+
+
+class ReducedDynamicsModel(crocoddyl.DifferentialActionModelAbstract):
+    """Differential action model: xout = v'(q, v, τ) of the reduced dynamics, cost Σ ℓ_i(x, τ).
+
+    Args:
+        robot: The :class:`~mm_dyn.MobileManipulator` the optimiser believes in.
+        costs: Cost terms (bound to ``robot`` here).
+        model: Dynamics variant, ``"full"``, ``"no_coupling"`` or ``"decoupled"``.
+        torque_bounds: Use the URDF effort limits as the control bounds (box-FDDP).
+    """
+
+    def __init__(self, robot, costs: Sequence[CostTerm], model: str = "full", torque_bounds: bool = True) -> None:
+        crocoddyl.DifferentialActionModelAbstract.__init__(self, reduced_state(robot), robot.nu, 1)
+        self.robot = robot
+        self.variant = robot._check_variant(model)
+        robot._basis_parts()  # raises for robots whose F the derivatives do not cover
+        self.costs = list(costs)
+        for c in self.costs:
+            if not isinstance(c, CostTerm):
+                raise InvalidArgumentError("costs", c, "CostTerm instances from mm_dyn.optimal_control")
+            c.bind(robot)
+        if torque_bounds:
+            lim = effort_limits(robot)
+            self.u_lb = -lim
+            self.u_ub = lim
+
+    def _split(self, x):
+        n = self.robot.n
+        return x[:n], x[n:]
+
+    def calc(self, data, x, u=None):
+        q, v = self._split(x)
+        if u is None:  # terminal node: no dynamics, cost of the state alone
+            data.cost = _costs_value(self.costs, q, v, None)
+            return
+        r = self.robot
+        data.xout = r.forward_dynamics(q, v, u, model=self.variant)
+        data.cost = _costs_value(self.costs, q, v, u)
+
+    def calcDiff(self, data, x, u=None):
+        q, v = self._split(x)
+        nx, nu = self.state.ndx, self.nu
+        _, Lx, Lu, Lxx, Luu, Lxu = _costs_derivatives(self.costs, nx, nu, q, v, u)
+        data.Lx, data.Lxx = Lx, Lxx
+        if u is None:
+            return
+        d = self.robot._fd_derivatives(q, v, np.asarray(u, dtype=float), self.variant)
+        data.Fx = np.hstack([d.dvdot_dq, d.dvdot_dv])
+        data.Fu = d.dvdot_dtau
+        data.Lu, data.Luu, data.Lxu = Lu, Luu, Lxu
+
+    def createData(self):
+        return crocoddyl.DifferentialActionDataAbstract(self)
+
+
+class IntegratedReducedModel(crocoddyl.ActionModelAbstract):
+    """Discrete action model x⁺ = Φ_dt(x, τ) of x' = [F(q) v; v'] with cost dt·ℓ(x, τ).
+
+    Args:
+        differential: The :class:`ReducedDynamicsModel`.
+        dt: Step [s].
+        integrator: ``"euler"`` or ``"rk4"``.
+    """
+
+    def __init__(self, differential: ReducedDynamicsModel, dt: float, integrator: str = "euler") -> None:
+        if integrator not in INTEGRATORS:
+            raise InvalidArgumentError("integrator", integrator, f"one of {INTEGRATORS}")
+        if not (np.isfinite(dt) and dt >= 0.0):
+            raise InvalidArgumentError("dt", dt, "a finite step ≥ 0 [s] (0 for a terminal node)")
+        crocoddyl.ActionModelAbstract.__init__(self, differential.state, differential.nu, 1)
+        self.differential = differential
+        self.robot = differential.robot
+        self.dt = float(dt)
+        self.integrator = integrator
+        if differential.has_control_limits:
+            self.u_lb = differential.u_lb
+            self.u_ub = differential.u_ub
+
+    # x' = f(x, τ) and its Jacobians
+    def _f(self, x, u):
+        r = self.robot
+        q, v = x[: r.n], x[r.n :]
+        qdot, vdot = r._qdot_vdot(q, v, u) if self.differential.variant == "full" else self._qdot_vdot(q, v, u)
+        return np.concatenate([qdot, vdot])
+
+    def _qdot_vdot(self, q, v, u):
+        r = self.robot
+        return r.constraint.basis(q[2]) @ v, r.forward_dynamics(q, v, u, model=self.differential.variant)
+
+    def _f_jac(self, x, u):
+        r = self.robot
+        n = r.n
+        q, v = x[:n], x[n:]
+        variant = self.differential.variant
+        d = r._fd_derivatives(q, v, u, variant)
+        if variant == "full":
+            qdot, F, dFv = r._last_kinematics
+        else:
+            F, _, _, qdot, _, dFv = r._kinematic_terms(q, v)
+        nx = n + r.nv
+        A = np.zeros((nx, nx))
+        A[:n, 2] = dFv
+        A[:n, n:] = F
+        A[n:, :n] = d.dvdot_dq
+        A[n:, n:] = d.dvdot_dv
+        B = np.zeros((nx, r.nu))
+        B[n:] = d.dvdot_dtau
+        return np.concatenate([qdot, d.vdot]), A, B
+
+    def calc(self, data, x, u=None):
+        r = self.robot
+        q, v = x[: r.n], x[r.n :]
+        if u is None or self.dt == 0.0:
+            data.xnext = x
+            data.cost = _costs_value(self.differential.costs, q, v, u)
+            return
+        u = np.asarray(u, dtype=float)
+        h = self.dt
+        if self.integrator == "euler":
+            data.xnext = x + h * self._f(x, u)
+        else:
+            k1 = self._f(x, u)
+            k2 = self._f(x + 0.5 * h * k1, u)
+            k3 = self._f(x + 0.5 * h * k2, u)
+            k4 = self._f(x + h * k3, u)
+            data.xnext = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        data.cost = h * _costs_value(self.differential.costs, q, v, u)
+
+    def calcDiff(self, data, x, u=None):
+        r = self.robot
+        q, v = x[: r.n], x[r.n :]
+        nx, nu = self.state.ndx, self.nu
+        terminal = u is None or self.dt == 0.0
+        _, Lx, Lu, Lxx, Luu, Lxu = _costs_derivatives(self.differential.costs, nx, nu, q, v, u)
+        if terminal:
+            data.Lx, data.Lxx = Lx, Lxx
+            data.Fx = np.eye(nx)
+            return
+        u = np.asarray(u, dtype=float)
+        h = self.dt
+        eye = np.eye(nx)
+        if self.integrator == "euler":
+            _, A, B = self._f_jac(x, u)
+            A *= h
+            A[np.diag_indices(nx)] += 1.0
+            data.Fx = A
+            data.Fu = h * B
+        else:
+            k1, A1, B1 = self._f_jac(x, u)
+            k2, A2, B2 = self._f_jac(x + 0.5 * h * k1, u)
+            k3, A3, B3 = self._f_jac(x + 0.5 * h * k2, u)
+            _, A4, B4 = self._f_jac(x + h * k3, u)
+            dk1x, dk1u = A1, B1
+            dk2x, dk2u = A2 @ (eye + 0.5 * h * dk1x), A2 @ (0.5 * h * dk1u) + B2
+            dk3x, dk3u = A3 @ (eye + 0.5 * h * dk2x), A3 @ (0.5 * h * dk2u) + B3
+            dk4x, dk4u = A4 @ (eye + h * dk3x), A4 @ (h * dk3u) + B4
+            data.Fx = eye + (h / 6.0) * (dk1x + 2.0 * dk2x + 2.0 * dk3x + dk4x)
+            data.Fu = (h / 6.0) * (dk1u + 2.0 * dk2u + 2.0 * dk3u + dk4u)
+        data.Lx, data.Lu = h * Lx, h * Lu
+        data.Lxx, data.Luu, data.Lxu = h * Lxx, h * Luu, h * Lxu
+
+    def createData(self):
+        return crocoddyl.ActionDataAbstract(self)
+
+
+def differential_action_model(robot, costs, model: str = "full", torque_bounds: bool = True) -> ReducedDynamicsModel:
+    """The :class:`ReducedDynamicsModel` of ``robot`` with these cost terms."""
+    return ReducedDynamicsModel(robot, costs, model, torque_bounds)
+
+
+def integrated_action_model(
+    robot, costs, dt: float, *, integrator: str = "euler", model: str = "full", torque_bounds: bool = True
+) -> IntegratedReducedModel:
+    """An :class:`IntegratedReducedModel` (``dt = 0``: a terminal node charging ℓ(x) once)."""
+    return IntegratedReducedModel(ReducedDynamicsModel(robot, costs, model, torque_bounds), dt, integrator)
+
+
+__all__ = [
+    "INTEGRATORS",
+    "IntegratedReducedModel",
+    "ReducedDynamicsModel",
+    "differential_action_model",
+    "integrated_action_model",
+    "reduced_state",
+]

@@ -1,0 +1,171 @@
+"""Model-predictive control and open-loop replay of optimised torques, as controllers for :func:`mm_dyn.simulate`.
+
+Both are sampled-data controllers: τ is computed at the sampling instants t_j = j·P
+from the plant state there and held constant (zero-order hold) until t_{j+1}, as
+the optimiser assumed. :func:`mm_dyn.simulate` calls a controller at every
+Runge-Kutta stage; a call at a sampling instant that ends an integration step (the
+last stage, whose state is a prediction) still returns the held τ, and the next
+call at the same instant (the next step's first stage, the actual state) samples.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from controllers.base import Controller, as_state
+
+from .._validation import as_positive
+from ..exceptions import InvalidArgumentError
+from .optimizer import TrajectoryOptimizer
+
+
+class _SampleAndHold:
+    """Decides, call by call, whether a controller samples a new τ (see the module docstring)."""
+
+    def __init__(self, period: float) -> None:
+        self.period = float(period)
+        self.index = -1
+        self.last_t = -math.inf
+
+    def new_sample(self, t: float) -> bool:
+        j = math.floor(t / self.period + 1e-9)
+        at_instant = abs(t - j * self.period) <= 1e-9 * max(1.0, self.period)
+        last, self.last_t = self.last_t, t
+        if j <= self.index:
+            return False
+        if at_instant and t > last + 1e-12 and self.index >= 0 and j == self.index + 1:
+            return False  # last stage of the step ending at t_j: hold, sample on the next call
+        self.index = j
+        return True
+
+
+class ReplayController:
+    """τ(t) = τ_k for t ∈ [t_k, t_{k+1}): an optimised control sequence replayed open loop.
+
+    Args:
+        result: An :class:`~mm_dyn.optimal_control.OptimizationResult` (or any object with
+            ``us`` of shape (N, nu) and ``trajectory.t``).
+    """
+
+    def __init__(self, result) -> None:
+        self.us = np.asarray(result.us, dtype=float)
+        t = np.asarray(result.trajectory.t, dtype=float)
+        self.t0 = float(t[0])
+        self._hold = _SampleAndHold(float(t[1] - t[0]))
+        self._u = self.us[0]
+
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        if self._hold.new_sample(t - self.t0):
+            self._u = self.us[min(max(self._hold.index, 0), len(self.us) - 1)]
+        return self._u
+
+
+class MPCController(Controller):
+    """Receding-horizon control through the reduced dynamics: a controller ``(t, q, v) -> τ``.
+
+    At every sampling instant t_j = j·P it solves the problem of
+    :class:`~mm_dyn.optimal_control.TrajectoryOptimizer` over [t_j, t_j + T] from the
+    measured state, warm-started from the previous solution shifted by P, with a fixed
+    budget of box-FDDP iterations, and applies τ_0 until t_{j+1}.
+
+    Args:
+        robot: The robot the controller believes in (may differ from the simulated plant).
+        running_costs, terminal_costs: Cost factories (see :class:`TrajectoryOptimizer`);
+            time-varying references are evaluated at each node's absolute time.
+        horizon: T [s].
+        nodes: N (node step dt = T/N).
+        period: Sampling period P [s] (default dt).
+        model: Dynamics variant of the controller's model.
+        integrator: ``"euler"`` (default, fast) or ``"rk4"``.
+        iterations: FDDP iterations per sampling instant.
+        first_iterations: FDDP iterations of the first (cold) solve.
+        torque_bounds: Bound τ by the URDF effort limits.
+
+    Attributes:
+        solve_times: Wall time of each sampling instant's solve, including the warm start
+            and the reference updates [s].
+        iterations_used: FDDP iterations of each solve.
+    """
+
+    law_name = "MPC"
+
+    def __init__(
+        self,
+        robot,
+        running_costs,
+        terminal_costs=None,
+        *,
+        horizon: float = 1.0,
+        nodes: int = 50,
+        period: float | None = None,
+        model: str = "full",
+        integrator: str = "euler",
+        iterations: int = 1,
+        first_iterations: int = 50,
+        torque_bounds: bool = True,
+    ) -> None:
+        super().__init__(robot, model)
+        self.optimizer = TrajectoryOptimizer(
+            robot,
+            running_costs,
+            terminal_costs,
+            horizon=horizon,
+            nodes=nodes,
+            model=model,
+            integrator=integrator,
+            torque_bounds=torque_bounds,
+        )
+        self.period = self.optimizer.dt if period is None else as_positive("period", period)
+        if not isinstance(iterations, int | np.integer) or iterations < 1:
+            raise InvalidArgumentError("iterations", iterations, "a positive number of FDDP iterations")
+        self.iterations = int(iterations)
+        self.first_iterations = int(first_iterations)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the warm start and the statistics (before a new run)."""
+        self._hold = _SampleAndHold(self.period)
+        self._xs = None
+        self._us = None
+        self._u = np.zeros(self.robot.nu)
+        self.solve_times: list[float] = []
+        self.iterations_used: list[int] = []
+        self.sample_times: list[float] = []
+
+    def _warm_start(self, t: float):
+        """Previous solution shifted to start at t (linear interpolation in time, last node held)."""
+        opt = self.optimizer
+        if self._xs is None:
+            return None, None
+        shift = (t - self._t_prev) / opt.dt
+        k = np.arange(opt.nodes + 1) + shift
+        i0 = np.clip(np.floor(k).astype(int), 0, opt.nodes)
+        i1 = np.minimum(i0 + 1, opt.nodes)
+        w = np.clip(k - i0, 0.0, 1.0)[:, None]
+        xs = (1 - w) * self._xs[i0] + w * self._xs[i1]
+        us = self._us[np.minimum(np.floor(k[:-1] + 1e-9).astype(int), opt.nodes - 1)]
+        return list(xs), list(us)
+
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        if self._hold.new_sample(t):
+            q, v = as_state(self.robot, q, v)
+            start = time.perf_counter()
+            xs, us = self._warm_start(t)
+            cold = xs is None
+            res = self.optimizer.solve(
+                q,
+                v,
+                t0=t,
+                max_iterations=self.first_iterations if cold else self.iterations,
+                init_xs=xs,
+                init_us=us,
+            )
+            self._xs, self._us, self._t_prev = res.xs, res.us, t
+            self._u = np.clip(res.us[0], self.optimizer.u_lb, self.optimizer.u_ub)
+            self.solve_times.append(time.perf_counter() - start)
+            self.iterations_used.append(res.iterations)
+            self.sample_times.append(t)
+        return self._u

@@ -1,0 +1,189 @@
+"""Crocoddyl action models against Crocoddyl's own finite differences; trajectory optimisation and MPC."""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import pytest
+
+import mm_dyn
+
+crocoddyl = pytest.importorskip("crocoddyl")  # in the test extra; the skip only guards a bare install
+
+from mm_dyn.optimal_control import (  # noqa: E402
+    FramePlacementCost,
+    FramePositionCost,
+    JointPositionLimits,
+    JointVelocityLimits,
+    MPCController,
+    PlatformPoseCost,
+    ReplayController,
+    StateCost,
+    TorqueRegularization,
+    TrajectoryOptimizer,
+    VelocityRegularization,
+    differential_action_model,
+    integrated_action_model,
+)
+from mm_dyn.optimal_control.mpc import _SampleAndHold  # noqa: E402
+
+from .conftest import make_robot  # noqa: E402
+
+
+def _all_costs(robot):
+    return [
+        FramePositionCost([1.0, 0.5, 0.3], 10.0),
+        FramePlacementCost(np.eye(4), 1.0),
+        PlatformPoseCost([0.1, 0.2, 0.3], 1.0),
+        StateCost(robot.arm_indices[:2], np.zeros(2), np.zeros(robot.nv), 2.0),
+        TorqueRegularization(1e-2),
+        VelocityRegularization(1e-2),
+        JointPositionLimits(10.0, margin=1.0),
+        JointVelocityLimits(1.0, scale=0.05),
+    ]
+
+
+def _rel(a, b):
+    return np.linalg.norm(a - b) / max(np.linalg.norm(b), 1e-12)
+
+
+def _state(robot, rng):
+    return np.concatenate([robot.random_configuration(rng), 2.0 * rng.normal(size=robot.nv)]), rng.normal(size=robot.nu)
+
+
+@pytest.mark.parametrize("name", ["planar_2dof", "omni_3dof", "omni_ur5"])
+@pytest.mark.parametrize("variant", ["full", "no_coupling", "decoupled"])
+def test_differential_calc_diff_against_crocoddyl_numdiff(name, variant):
+    """calcDiff against DifferentialActionModelNumDiff (its Hessians by differences cost O(nx²) calcs: small trees)."""
+    robot = make_robot(name)
+    model = differential_action_model(robot, _all_costs(robot), model=variant)
+    numdiff = crocoddyl.DifferentialActionModelNumDiff(model)
+    data, ndata = model.createData(), numdiff.createData()
+    rng = np.random.default_rng(5)
+    for _ in range(3):
+        x, u = _state(robot, rng)
+        model.calc(data, x, u)
+        model.calcDiff(data, x, u)
+        numdiff.calc(ndata, x, u)
+        numdiff.calcDiff(ndata, x, u)
+        np.testing.assert_allclose(data.xout, robot.forward_dynamics(x[: robot.n], x[robot.n :], u, model=variant))
+        assert data.cost == pytest.approx(ndata.cost, rel=1e-12)
+        for key in ("Fx", "Fu", "Lx", "Lu"):
+            assert _rel(getattr(data, key), getattr(ndata, key)) < 1e-4, key
+
+
+@pytest.mark.parametrize("integrator", ["euler", "rk4"])
+def test_integrated_calc_diff_against_crocoddyl_numdiff(integrator):
+    robot = make_robot("omni_3dof")
+    model = integrated_action_model(robot, _all_costs(robot), 0.05, integrator=integrator)
+    numdiff = crocoddyl.ActionModelNumDiff(model)
+    data, ndata = model.createData(), numdiff.createData()
+    rng = np.random.default_rng(9)
+    for _ in range(3):
+        x, u = _state(robot, rng)
+        model.calc(data, x, u)
+        model.calcDiff(data, x, u)
+        numdiff.calc(ndata, x, u)
+        numdiff.calcDiff(ndata, x, u)
+        for key in ("Fx", "Fu", "Lx", "Lu"):
+            assert _rel(getattr(data, key), getattr(ndata, key)) < 1e-4, key
+    # Euler step is x + dt [F v; v']
+    x, u = _state(robot, rng)
+    if integrator == "euler":
+        model.calc(data, x, u)
+        q, v = x[: robot.n], x[robot.n :]
+        expected = x + 0.05 * np.concatenate([robot.qdot(q, v), robot.forward_dynamics(q, v, u)])
+        np.testing.assert_allclose(data.xnext, expected, rtol=1e-12, atol=1e-12)
+
+
+def test_reach_two_metres_within_torque_bounds_and_replay():
+    """planar_2dof: end-effector goal 2 m ahead; wheel effort limits lowered to 2.5 N·m so the bounds bind."""
+    robot = mm_dyn.load("planar_2dof")
+    effort = np.array(robot.model.effortLimit)
+    effort[robot.wheel_indices] = 2.5
+    robot.model.effortLimit = effort
+    q0 = robot.neutral()
+    q0[robot.index("joint2")] = 1.0
+    v0 = np.zeros(robot.nv)
+    goal = robot.end_effector_position(q0) + np.array([2.0, 0.0, 0.0])
+    opt = TrajectoryOptimizer(
+        robot,
+        lambda: [TorqueRegularization(1e-2), VelocityRegularization(1e-3)],
+        lambda: [FramePositionCost(goal, 1e4), VelocityRegularization(1e2)],
+        horizon=3.0,
+        nodes=30,
+        integrator="rk4",
+    )
+    res = opt.solve(q0, v0, max_iterations=400)
+    assert res.converged and res.iterations < 400 and res.stop < opt.threshold
+    bound = effort[robot.input_indices]
+    assert np.all(np.abs(res.us) <= bound + 1e-9)
+    assert np.abs(res.us[:, -2:]).max() > 0.99 * 2.5  # the wheel bounds are active
+    assert np.linalg.norm(res.trajectory.ee_position[-1] - goal) < 1e-3
+    assert isinstance(res.trajectory, mm_dyn.Trajectory)
+    # open loop through the simulator (RK4 at 1 ms, τ held over each node)
+    traj = mm_dyn.simulate(robot, ReplayController(res), q0, v0, opt.horizon, 1e-3)
+    assert np.linalg.norm(traj.ee_position[-1] - goal) < 1e-2
+    np.testing.assert_allclose(traj.tau[::100][:-1], res.us, atol=0)
+    assert np.abs(traj.constraint_violation()).max() < 1e-8
+
+
+def test_sample_and_hold_follows_the_rk4_stage_pattern():
+    hold = _SampleAndHold(0.01)
+    h = 0.005
+    samples = []
+    for i in range(4):  # simulate's call order: t_i, t_i + h/2 (twice), t_i + h
+        t = i * h
+        for ts in (t, t + h / 2, t + h / 2, t + h):
+            if hold.new_sample(ts):
+                samples.append(round(ts, 9))
+    assert samples == [0.0, 0.01]  # the step-end stage at 0.01 holds; the next step's first stage samples
+
+
+def test_mpc_tracks_a_line_with_another_plant():
+    """MPC believing in omni_3dof drives omni_3dof_real (Table 2 mismatch) along a line of the platform."""
+    plant, est = mm_dyn.load("omni_3dof_real"), mm_dyn.load("omni_3dof")
+    q0 = est.neutral()
+    q0[est.arm_indices] = [0.0, 0.4, -0.8]
+    goal = q0.copy()
+
+    def q_ref(t):
+        g = goal.copy()
+        g[0] = 0.1 * t
+        return g
+
+    idx = np.arange(est.n)[np.isin(np.arange(est.n), est.independent_indices)]
+    ctrl = MPCController(
+        est,
+        lambda: [StateCost(idx, lambda t: q_ref(t)[idx], weight=1e3, v_reference=None), TorqueRegularization(1e-3)],
+        lambda: [StateCost(idx, lambda t: q_ref(t)[idx], weight=1e3)],
+        horizon=0.5,
+        nodes=25,
+        iterations=1,
+    )
+    traj = mm_dyn.simulate(plant, ctrl, q0, np.zeros(est.nv), 1.0, 4e-3)
+    err = traj.q[:, 0] - 0.1 * traj.t
+    assert np.sqrt(np.mean(err**2)) < 5e-3
+    assert len(ctrl.solve_times) == 51  # one solve per 20 ms period, t = 0, 0.02, ..., 1.0
+    assert all(i <= 1 for i in ctrl.iterations_used[1:])
+    assert np.abs(traj.constraint_violation()).max() < 1e-8
+
+
+def test_errors(monkeypatch):
+    robot = make_robot("planar_2dof")
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="integrator"):
+        integrated_action_model(robot, [], 0.1, integrator="midpoint")
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="axes"):
+        FramePositionCost([0, 0], axes="xq")
+    with pytest.raises(mm_dyn.FrameNotFoundError):
+        differential_action_model(robot, [FramePositionCost([0, 0, 0], frame="nope")])
+    with pytest.raises(mm_dyn.ModelVariantError):
+        TrajectoryOptimizer(robot, [], model="rigid")
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="CostTerm"):
+        TrajectoryOptimizer(robot, ["torque"])
+    monkeypatch.setitem(sys.modules, "crocoddyl", None)
+    from mm_dyn.optimal_control import CrocoddylUnavailableError, require_crocoddyl
+
+    with pytest.raises(CrocoddylUnavailableError, match="pip install"):
+        require_crocoddyl()
