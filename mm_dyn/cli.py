@@ -96,7 +96,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", default=None, help="write model_checks.json here")
     p.set_defaults(func=cmd_check)
     p = sub.add_parser("reproduce", help="run one of the paper's experiments (or all)")
-    p.add_argument("experiment", choices=["all", "planning", "sliding-mode", "two-step"])
+    p.add_argument("experiment", choices=["all", "mpc", "planning", "sliding-mode", "two-step"])
     p.add_argument("--out", default="results", help="output directory")
     p.add_argument("--html", action="store_true", help="also write a meshcat animation (HTML)")
     p.add_argument("--quick", action="store_true", help="shortened runs (for tests)")

@@ -10,6 +10,7 @@ import importlib
 
 #: Experiment name (as on the command line) -> module implementing it.
 EXPERIMENTS: dict[str, str] = {
+    "mpc": "mm_dyn.experiments.mpc",
     "planning": "mm_dyn.experiments.planning",
     "sliding-mode": "mm_dyn.experiments.sliding_mode",
     "two-step": "mm_dyn.experiments.two_step",

@@ -5,7 +5,7 @@ from __future__ import annotations
 from ..exceptions import MmDynError
 
 
-class CrocoddylUnavailableError(MmDynError, ImportError):
+class CrocoddylUnavailableError(MmDynError, ModuleNotFoundError):
     """Crocoddyl is not installed (``pip install "mm-dyn[ocp]"`` or ``pip install crocoddyl``)."""
 
 

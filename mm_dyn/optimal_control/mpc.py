@@ -87,6 +87,8 @@ class MPCController(Controller):
     Attributes:
         solve_times: Wall time of each sampling instant's solve, including the warm start
             and the reference updates [s].
+        solve_cpu_times: CPU time of the calling thread for each solve [s] (one core; not
+            inflated by other processes on a shared machine).
         iterations_used: FDDP iterations of each solve.
     """
 
@@ -132,6 +134,7 @@ class MPCController(Controller):
         self._us = None
         self._u = np.zeros(self.robot.nu)
         self.solve_times: list[float] = []
+        self.solve_cpu_times: list[float] = []
         self.iterations_used: list[int] = []
         self.sample_times: list[float] = []
 
@@ -152,7 +155,7 @@ class MPCController(Controller):
     def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         if self._hold.new_sample(t):
             q, v = as_state(self.robot, q, v)
-            start = time.perf_counter()
+            start, cpu = time.perf_counter(), time.thread_time()
             xs, us = self._warm_start(t)
             cold = xs is None
             res = self.optimizer.solve(
@@ -166,6 +169,7 @@ class MPCController(Controller):
             self._xs, self._us, self._t_prev = res.xs, res.us, t
             self._u = np.clip(res.us[0], self.optimizer.u_lb, self.optimizer.u_ub)
             self.solve_times.append(time.perf_counter() - start)
+            self.solve_cpu_times.append(time.thread_time() - cpu)
             self.iterations_used.append(res.iterations)
             self.sample_times.append(t)
         return self._u

@@ -1,0 +1,363 @@
+"""Model-predictive control on the paper's control set-ups (beyond the paper): ``mm-dyn reproduce mpc``.
+
+:class:`~mm_dyn.optimal_control.MPCController` (box-FDDP on the reduced dynamics, Euler
+nodes, warm-started, a fixed budget of iterations per sampling period) beside the
+paper's controllers on the same runs:
+
+- Section 5.2: plant ``omni_3dof_real`` (Table 2), every controller believing in
+  ``omni_3dof`` (Table 1), the line and circle references of
+  :mod:`mm_dyn.experiments.sliding_mode`; MPC tracks q_r(t) (a joint-space state cost)
+  against the sliding-mode controller with the settings of that experiment;
+- Section 5.3: ``planar_2dof`` with its full model, the three tasks of
+  :mod:`mm_dyn.experiments.two_step`; MPC tracks the desired end-effector path (and,
+  for the platform task, the set point's path) against the two-step controller on
+  the full model.
+
+Metrics as in the other control experiments (:mod:`mm_dyn.experiments._report`), plus
+the wall time of each MPC solve (one per sampling period, on the calling core) and
+the largest wheel-slip velocity max_t |A(q) q'|.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from controllers import SlidingModeController, TwoStepController
+
+from ..optimal_control import FramePositionCost, MPCController, StateCost, TorqueRegularization, VelocityRegularization
+from ..robot import load
+from ..simulation import simulate
+from . import sliding_mode as sm_exp
+from . import two_step as ts_exp
+from ._report import format_table, pyplot, rms, torque_metrics, vmax, write_metrics
+
+#: Choices of this experiment (written to metrics.json as "settings").
+SETTINGS: dict = {
+    "t_final_s": 5.0,
+    "t_final_quick_s": 1.0,
+    "mpc": {
+        "integrator": "euler",
+        "iterations_per_period": 1,
+        "first_solve_iterations": 50,
+        "torque_bounds": "URDF effort limits (box-FDDP)",
+    },
+    "5.2": {
+        "horizon_s": 0.5,
+        "nodes": 25,
+        "dt_s": sm_exp.SETTINGS["dt_s"],
+        "state_weight": 1e4,
+        "velocity_weight": 1e-2,
+        "torque_weight": 1e-3,
+    },
+    "5.3": {
+        "horizon_s": 1.0,
+        "nodes": 50,
+        "dt_s": ts_exp.SETTINGS["dt_s"],
+        "ee_weight": 1e4,
+        "set_point_weight": 1e4,
+        "velocity_weight": 1e-3,
+        "torque_weight": 1e-3,
+    },
+}
+
+
+class _Table:
+    """f(t) sampled on a grid of step h up to t_max, linearly interpolated (constant outside)."""
+
+    def __init__(self, fn, t_max: float, h: float) -> None:
+        self.h = h
+        self.values = np.asarray(fn(np.arange(math.ceil(t_max / h) + 2) * h), dtype=float)
+
+    def __call__(self, t: float) -> np.ndarray:
+        x = min(max(t / self.h, 0.0), len(self.values) - 1.0)
+        i = min(int(x), len(self.values) - 2)
+        w = x - i
+        return (1.0 - w) * self.values[i] + w * self.values[i + 1]
+
+
+def _slip(traj) -> float:
+    viol = traj.constraint_violation()
+    return float(np.abs(viol).max()) if viol.size else 0.0
+
+
+def _mpc_metrics(ctrl: MPCController) -> dict:
+    st = 1e3 * np.array(ctrl.solve_times)
+    warm = st[1:] if len(st) > 1 else st
+    cpu = 1e3 * np.array(ctrl.solve_cpu_times)
+    cpu = cpu[1:] if len(cpu) > 1 else cpu
+    return {
+        "solves": len(st),
+        "solve_cpu_ms_median": float(np.median(cpu)),
+        "solve_cpu_ms_max": float(cpu.max()),
+        "solve_ms_median": float(np.median(warm)),
+        "solve_ms_p95": float(np.percentile(warm, 95)),
+        "solve_ms_max": float(warm.max()),
+        "first_solve_ms": float(st[0]),
+        "iterations_mean": float(np.mean(ctrl.iterations_used[1:] or ctrl.iterations_used)),
+    }
+
+
+def _section_52(t_final: float) -> tuple[dict, dict]:
+    s = SETTINGS["5.2"]
+    plant, est = load(sm_exp.SETTINGS["plant"]), load(sm_exp.SETTINGS["controller_model"])
+    idx = est.independent_indices
+    dt = s["dt_s"]
+    out, trajs = {}, {}
+    for name, ref in sm_exp.make_references().items():
+        q0 = est.neutral()
+        q0[idx] = ref.position(0.0)
+        v0 = np.zeros(est.nv)
+        t_max = t_final + s["horizon_s"] + 1.0
+        h = s["horizon_s"] / s["nodes"]
+        qr = _Table(ref.position, t_max, h)
+        vr = _Table(ref.velocity, t_max, h)
+
+        def running(qr=qr, vr=vr):
+            return [
+                StateCost(idx, qr, vr, weight=s["state_weight"], v_weight=s["velocity_weight"]),
+                TorqueRegularization(s["torque_weight"]),
+            ]
+
+        def terminal(qr=qr, vr=vr):
+            return [StateCost(idx, qr, vr, weight=s["state_weight"], v_weight=s["velocity_weight"])]
+
+        smp = sm_exp.sliding_mode_settings(est, ref, q0)
+        ctrls = {
+            "mpc": MPCController(
+                est,
+                running,
+                terminal,
+                horizon=s["horizon_s"],
+                nodes=s["nodes"],
+                iterations=SETTINGS["mpc"]["iterations_per_period"],
+                first_iterations=SETTINGS["mpc"]["first_solve_iterations"],
+            ),
+            "sliding_mode": SlidingModeController(
+                est,
+                ref,
+                sm_exp.SETTINGS["lambda_1_per_s"],
+                uncertainty=smp["uncertainty"],
+                eta=smp["eta"],
+                boundary_layer=smp["boundary_layer"],
+            ),
+        }
+        runs = {}
+        for cname, ctrl in ctrls.items():
+            traj = simulate(plant, ctrl, q0, v0, t_final, dt)
+            q_des = np.tile(q0, (len(traj.t), 1))
+            q_des[:, idx] = ref.position(traj.t)
+            ee_des = np.array([plant.end_effector_position(q) for q in q_des])
+            ee_err = np.linalg.norm(traj.ee_position - ee_des, axis=1)
+            m = {
+                "ee_rms_m": rms(ee_err),
+                "ee_max_m": vmax(ee_err),
+                "joint_space_rms": rms(traj.q[:, idx] - q_des[:, idx]),
+                **torque_metrics(traj.tau, plant.input_names),
+                "slip_max_m_per_s": _slip(traj),
+                "wall_time_s": traj.wall_time,
+            }
+            if cname == "mpc":
+                m.update(_mpc_metrics(ctrl))
+            runs[cname] = m
+            trajs[(name, cname)] = (traj, ee_err)
+        out[name] = runs
+    return out, trajs
+
+
+def _section_53(t_final: float) -> tuple[dict, dict]:
+    s = SETTINGS["5.3"]
+    robot = load(ts_exp.SETTINGS["robot"])
+    geo = ts_exp.geometry(robot)
+    est = load(ts_exp.SETTINGS["robot"])  # the controller's own copy, with a set-point frame
+    est.add_frame("set_point", "platform", (float(geo.set_point[0]), float(geo.set_point[1]), 0.0))
+    lam = ts_exp.SETTINGS["lambda_1_per_s"]
+    dt = s["dt_s"]
+    h = s["horizon_s"] / s["nodes"]
+    t_max = t_final + s["horizon_s"] + 1.0
+    out, trajs = {}, {}
+    for task in ts_exp.make_tasks(robot, geo):
+        ee = _Table(task.desired_ee, t_max, h)
+        ps = None
+        if "output_reference" in task.controller_kwargs:
+            ref = task.controller_kwargs["output_reference"]
+            ps = _Table(lambda t, ref=ref: ref.position(t)[:, :2], t_max, h)
+
+        def costs(ee=ee, ps=ps, running=True):
+            c = [FramePositionCost(ee, s["ee_weight"], axes="xy")]
+            if ps is not None:
+                c.append(FramePositionCost(ps, s["set_point_weight"], frame="set_point", axes="xy"))
+            if running:
+                c += [TorqueRegularization(s["torque_weight"]), VelocityRegularization(s["velocity_weight"])]
+            return c
+
+        ctrls = {
+            "mpc": MPCController(
+                est,
+                costs,
+                lambda costs=costs: costs(running=False),
+                horizon=s["horizon_s"],
+                nodes=s["nodes"],
+                iterations=SETTINGS["mpc"]["iterations_per_period"],
+                first_iterations=SETTINGS["mpc"]["first_solve_iterations"],
+            ),
+            "two_step": TwoStepController(
+                robot,
+                geo.set_point,
+                alpha=(lam * lam, 2 * lam),
+                Lambda=ts_exp.SETTINGS["Lambda"],
+                model="full",
+                **task.controller_kwargs,
+            ),
+        }
+        runs = {}
+        for cname, ctrl in ctrls.items():
+            traj = simulate(robot, ctrl, task.q0, np.zeros(robot.nv), t_final, dt)
+            ee_err = np.linalg.norm(traj.ee_position[:, :2] - task.desired_ee(traj.t), axis=1)
+            m = {
+                "ee_rms_m": rms(ee_err),
+                "ee_max_m": vmax(ee_err),
+                **torque_metrics(traj.tau, robot.input_names),
+                "slip_max_m_per_s": _slip(traj),
+                "wall_time_s": traj.wall_time,
+            }
+            if cname == "mpc":
+                m.update(_mpc_metrics(ctrl))
+            runs[cname] = m
+            trajs[(task.name, cname)] = (traj, ee_err)
+        out[task.name] = runs
+    return out, trajs
+
+
+def _figure(title: str, trajs: dict, names: list[str], path: Path, labels: dict) -> Path:
+    plt = pyplot()
+    fig, ax = plt.subplots(2, len(names), figsize=(4.5 * len(names), 7), squeeze=False)
+    for j, name in enumerate(names):
+        a = ax[0, j]
+        for c, lab in labels.items():
+            traj, err = trajs[(name, c)]
+            a.semilogy(traj.t, np.maximum(err, 1e-9), label=lab)
+        a.set_title(f"{title}: {name}")
+        a.set_xlabel("t [s]")
+        a.set_ylabel("|end-effector error| [m]")
+        a.legend(fontsize=8)
+        a = ax[1, j]
+        for k, (c, lab) in enumerate(labels.items()):
+            traj, _ = trajs[(name, c)]
+            a.plot(traj.t, np.linalg.norm(traj.tau, axis=1), color=f"C{k}", label=lab)
+        a.set_xlabel("t [s]")
+        a.set_ylabel("|τ| [N·m]")
+        a.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
+    """Run MPC beside sliding mode (5.2) and two-step (5.3); write metrics.json, figures, a table.
+
+    Args:
+        out_dir: Output directory (created).
+        html: Unused (no animations for this experiment).
+        quick: Shorter runs (``t_final_quick_s``), for tests.
+    """
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    t_final = SETTINGS["t_final_quick_s"] if quick else SETTINGS["t_final_s"]
+    r52, tr52 = _section_52(t_final)
+    r53, tr53 = _section_53(t_final)
+    figures = [
+        _figure("5.2", tr52, list(r52), out_dir / "mpc_5_2.png", {"mpc": "MPC", "sliding_mode": "sliding mode"}).name,
+        _figure("5.3", tr53, list(r53), out_dir / "mpc_5_3.png", {"mpc": "MPC", "two_step": "two-step (full)"}).name,
+    ]
+    claims = []
+    for name, runs in r52.items():
+        mpc, smc = runs["mpc"], runs["sliding_mode"]
+        claims.append(
+            {
+                "claim": f"5.2 {name}: MPC RMS end-effector error <= sliding mode's, with a lower torque RMS",
+                "ee_rms_ratio_mpc_over_sm": mpc["ee_rms_m"] / smc["ee_rms_m"],
+                "tau_rms_ratio_mpc_over_sm": mpc["tau_rms_Nm"] / smc["tau_rms_Nm"],
+                "pass": bool(mpc["ee_rms_m"] <= smc["ee_rms_m"] and mpc["tau_rms_Nm"] < smc["tau_rms_Nm"]),
+            }
+        )
+    for name, runs in r53.items():
+        claims.append(
+            {
+                "claim": f"5.3 {name}: MPC (full model) RMS end-effector error within 1 mm",
+                "ee_rms_m": runs["mpc"]["ee_rms_m"],
+                "pass": bool(runs["mpc"]["ee_rms_m"] < 1e-3),
+            }
+        )
+    med = max(runs["mpc"]["solve_ms_median"] for runs in r53.values())
+    med_cpu = max(runs["mpc"]["solve_cpu_ms_median"] for runs in r53.values())
+    claims.append(
+        {
+            "claim": "5.3: median MPC solve time per control step <= 20 ms (planar_2dof, 1 s horizon, 50 nodes)",
+            "worst_task_median_wall_ms": med,
+            "worst_task_median_cpu_ms": med_cpu,
+            "pass": bool(med <= 20.0),
+            "what": "wall time of each solve (warm starts, after the first); cpu: the solving thread's CPU time",
+        }
+    )
+    slip = max(m["slip_max_m_per_s"] for r in (r52, r53) for runs in r.values() for m in runs.values())
+    claims.append({"claim": "wheels slip-free on every run (1e-8 m/s)", "slip_max_m_per_s": slip, "pass": slip < 1e-8})
+    settings = dict(SETTINGS)
+    settings["t_final_used_s"] = t_final
+    metrics = {
+        "experiment": "mpc",
+        "section": "beyond the paper (5.2 and 5.3 set-ups)",
+        "quick": quick,
+        "settings": settings,
+        "5.2": r52,
+        "5.3": r53,
+        "claims": claims,
+        "figures": figures,
+        "wall_time_s": time.perf_counter() - start,
+    }
+    write_metrics(out_dir, metrics)
+    rows = []
+    for sec, res in (("5.2", r52), ("5.3", r53)):
+        for name, runs in res.items():
+            for c, m in runs.items():
+                rows.append(
+                    [
+                        sec,
+                        name,
+                        c,
+                        m["ee_rms_m"],
+                        m["ee_max_m"],
+                        m["tau_peak_Nm"],
+                        m["tau_rms_Nm"],
+                        f"{m['solve_ms_median']:.1f} / {m['solve_cpu_ms_median']:.1f}" if c == "mpc" else "-",
+                        m["slip_max_m_per_s"],
+                    ]
+                )
+    print(
+        format_table(
+            [
+                "sec",
+                "run",
+                "controller",
+                "ee RMS [m]",
+                "ee max [m]",
+                "tau peak [N·m]",
+                "tau RMS [N·m]",
+                "solve median wall/cpu [ms]",
+                "slip max [m/s]",
+            ],
+            rows,
+            f"MPC beside sliding mode (5.2) and two-step (5.3), {t_final:g} s runs",
+        )
+    )
+    print()
+    print(format_table(["claim", "pass"], [[c["claim"], c["pass"]] for c in claims]))
+    return metrics
+
+
+__all__ = ["SETTINGS", "run"]

@@ -1,0 +1,48 @@
+"""``mm-dyn reproduce mpc`` (quick run): MPC beside sliding mode (5.2) and two-step (5.3) on the same runs."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("crocoddyl")  # in the test extra; the skip only guards a bare install
+
+from mm_dyn import experiments  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def mpc_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("mpc")
+    return out, experiments.get("mpc").run(out, quick=True)
+
+
+def test_mpc_experiment(mpc_run):
+    out, metrics = mpc_run
+    on_disk = json.loads((out / "metrics.json").read_text())
+    assert on_disk["claims"] == json.loads(json.dumps(metrics["claims"]))
+    for name in metrics["figures"]:
+        assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert set(metrics["5.2"]) == {"line", "circle"}
+    assert set(metrics["5.3"]) == {"line", "circle", "platform_line"}
+    t_final = metrics["settings"]["t_final_used_s"]
+    for name, runs in metrics["5.3"].items():
+        mpc = runs["mpc"]
+        # the full model on a perfect plant: sub-millimetre tracking (the 1 mm target)
+        assert mpc["ee_rms_m"] < 1e-3, name
+        assert mpc["ee_max_m"] >= mpc["ee_rms_m"]
+        # one solve per sampling period (0.02 s), plus the sample at t_final
+        assert mpc["solves"] == round(t_final / 0.02) + 1
+        assert mpc["iterations_mean"] <= 1.0
+    for res in (metrics["5.2"], metrics["5.3"]):
+        for runs in res.values():
+            for m in runs.values():
+                assert m["slip_max_m_per_s"] < 1e-8
+                assert m["tau_peak_Nm"] >= m["tau_rms_Nm"] / np.sqrt(len(m["tau_rms_per_input_Nm"])) > 0
+    # the claims are recomputed from the tabulated numbers
+    by_name = {c["claim"]: c for c in metrics["claims"]}
+    for name, runs in metrics["5.2"].items():
+        c = next(v for k, v in by_name.items() if k.startswith(f"5.2 {name}:"))
+        ratio = runs["mpc"]["ee_rms_m"] / runs["sliding_mode"]["ee_rms_m"]
+        assert c["ee_rms_ratio_mpc_over_sm"] == pytest.approx(ratio)
