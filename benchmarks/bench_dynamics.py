@@ -2,7 +2,9 @@
 
 Prints µs per call of ``forward_dynamics``, ``reduced_dynamics`` (all reduced
 terms K, S, C, F, F'v), ``mass_matrix``, next to ``pin.aba`` and ``pin.crba`` on
-the same Pinocchio model, and plant-only RK4 steps per second.
+the same Pinocchio model, and plant-only RK4 steps per second; then
+``forward_dynamics_derivatives`` (∂v'/∂q, ∂v'/∂v, ∂v'/∂τ of the constrained model)
+and ``linearize`` next to ``pin.computeABADerivatives`` of the unconstrained model.
 
 Run: ``python benchmarks/bench_dynamics.py [--repeat N]``
 """
@@ -75,8 +77,35 @@ def main() -> None:
             f"{name:<16}{robot.n:>4}{robot.nv:>4}{t_aba:>10.2f}{t_fd:>10.2f}{t_fd / t_aba:>7.2f}{t_crba:>10.2f}"
             f"{t_M:>9.2f}{t_red:>10.2f}{rk4:>13.0f}"
         )
-    print("\nratio = forward_dynamics / pin.aba on the unconstrained model (targets: planar_2dof <= 4, tiago <= 3)")
+    print("\nratio = forward_dynamics / pin.aba on the unconstrained model (targets: planar_2dof <= 3, tiago <= 3)")
     print("RK4 steps/s: plant only, zero input, 4 forward-dynamics calls per step")
+    derivatives(args.number, rng)
+
+
+_aba_derivatives = pin.computeABADerivatives
+
+
+def derivatives(number: int, rng) -> None:
+    """Analytic derivatives of the reduced dynamics beside pin.computeABADerivatives, same model and state."""
+    header = f"{'robot':<16}{'n':>4}{'nv':>4}{'pin.abaDeriv':>14}{'fwd_dyn_deriv':>15}{'ratio':>7}{'linearize':>11}"
+    print("\nµs per call (best of 5): derivatives of the full model, same Pinocchio model and state in each row")
+    print(header)
+    print("-" * len(header))
+    for name, robot in robots():
+        model, data = robot.model, robot.model.createData()
+        q = robot.random_configuration(rng)
+        v = rng.normal(size=robot.nv)
+        tau = rng.normal(size=robot.nu)
+        qp = robot.to_pinocchio(q)
+        qdot = robot.qdot(q, v)
+        tau_full = np.zeros(robot.n)
+        tau_full[robot.input_indices] = tau
+        num = max(number // 5, 200)
+        t_pin = per_call_us(lambda m=model, d=data, a=qp, b=qdot, t=tau_full: _aba_derivatives(m, d, a, b, t), num)
+        t_der = per_call_us(lambda r=robot, a=q, b=v, t=tau: r.forward_dynamics_derivatives(a, b, t), num)
+        t_lin = per_call_us(lambda r=robot, a=q, b=v, t=tau: r.linearize(a, b, t), num)
+        print(f"{name:<16}{robot.n:>4}{robot.nv:>4}{t_pin:>14.2f}{t_der:>15.2f}{t_der / t_pin:>7.2f}{t_lin:>11.2f}")
+    print("\nratio = forward_dynamics_derivatives / pin.computeABADerivatives (targets: planar_2dof <= 4, tiago <= 3)")
 
 
 if __name__ == "__main__":
