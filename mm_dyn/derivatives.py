@@ -236,7 +236,7 @@ class DerivativesMixin:
 
     def _fd_derivatives(self, q, v, tau, variant) -> ForwardDynamicsDerivatives:
         if variant == "full":
-            return self._fd_derivatives_full(q, v, tau)
+            return self._fd_derivatives_full(q, v, tau)[0]
         else:
             vdot = self._reduced(q, v, variant).forward(tau)
         F, dF, tau_id, dID_dq, dID_dv, M = self._partials(q, v, vdot, variant)
@@ -254,8 +254,11 @@ class DerivativesMixin:
         n, nv = self.n, self.nv
         return ForwardDynamicsDerivatives(vdot, -sol[:, :n], -sol[:, n : n + nv], sol[:, n + nv :], K)
 
-    def _fd_derivatives_full(self, q, v, tau) -> ForwardDynamicsDerivatives:
-        """:meth:`_fd_derivatives` of the full model with fewer temporaries (same equations)."""
+    def _fd_derivatives_full(self, q, v, tau):
+        """:meth:`_fd_derivatives` of the full model with fewer temporaries (same equations).
+
+        Returns (derivatives, q' = F v, F, ∂F/∂phi v), the last three for :meth:`linearize`.
+        """
         Fk, Fc, Fs = self._basis_parts()
         c, s = math.cos(q[2]), math.sin(q[2])
         F = Fk + c * Fc + s * Fs
@@ -286,8 +289,8 @@ class DerivativesMixin:
         rhs[:, n + nv :] = -F[E].T
         K = F.T @ MF
         sol = _spd_solve(K, rhs)
-        self._last_kinematics = (qdot, F, dFv)
-        return ForwardDynamicsDerivatives(vdot, -sol[:, :n], -sol[:, n : n + nv], -sol[:, n + nv :], K)
+        d = ForwardDynamicsDerivatives(vdot, -sol[:, :n], -sol[:, n : n + nv], -sol[:, n + nv :], K)
+        return d, qdot, F, dFv
 
     def inverse_dynamics_derivatives(
         self, q: np.ndarray, v: np.ndarray, vdot: np.ndarray, model: str = "full"

@@ -141,10 +141,10 @@ class IntegratedReducedModel(crocoddyl.ActionModelAbstract):
         n = r.n
         q, v = x[:n], x[n:]
         variant = self.differential.variant
-        d = r._fd_derivatives(q, v, u, variant)
         if variant == "full":
-            qdot, F, dFv = r._last_kinematics
+            d, qdot, F, dFv = r._fd_derivatives_full(q, v, u)
         else:
+            d = r._fd_derivatives(q, v, u, variant)
             F, _, _, qdot, _, dFv = r._kinematic_terms(q, v)
         nx = n + r.nv
         A = np.zeros((nx, nx))
