@@ -132,10 +132,10 @@ class DerivativesMixin:
     # -- building blocks ------------------------------------------------------------------------
     def _basis_parts(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(F_k, F_c, F_s) of F(phi) = F_k + cos(phi) F_c + sin(phi) F_s; raises for other F."""
-        parts = getattr(self, "_F_parts", None)
-        if parts is not None:
-            return parts
         cons = self.constraint
+        cached = getattr(self, "_F_parts", None)
+        if cached is not None and cached[0] is cons:  # rebuilt by refresh(): checked again
+            return cached[1]
         kinds = sorted({w.kind for w in self.wheels} - set(HEADING_ONLY_WHEEL_KINDS))
         if type(cons) is not PlatformConstraint or kinds or not hasattr(cons, "_Fk"):
             raise DerivativesNotAvailableError(
@@ -145,8 +145,8 @@ class DerivativesMixin:
                 + "; the derivatives cover wheels bolted to the platform body, of kinds "
                 + f"{list(HEADING_ONLY_WHEEL_KINDS)}",
             )
-        self._F_parts = (cons._Fk, cons._Fc, cons._Fs)
-        return self._F_parts
+        self._F_parts = (cons, (cons._Fk, cons._Fc, cons._Fs))
+        return self._F_parts[1]
 
     def _variant_id_derivatives(self, qp: np.ndarray, qdot: np.ndarray, a: np.ndarray, variant: str):
         """(ID, ∂ID/∂q, ∂ID/∂q', M) of the variant's inverse dynamics at (q, q', q'').

@@ -170,6 +170,36 @@ def test_mpc_tracks_a_line_with_another_plant():
     assert np.abs(traj.constraint_violation()).max() < 1e-8
 
 
+def test_mpc_sampling_faster_than_the_nodes_respects_torque_bounds():
+    """Period 10 ms over 20 ms nodes (the warm start shifts by half a node); tight wheel bounds stay respected."""
+    robot = mm_dyn.load("planar_2dof")
+    effort = np.array(robot.model.effortLimit)
+    effort[robot.wheel_indices] = 1.0
+    robot.model.effortLimit = effort
+    q0 = robot.neutral()
+    q0[robot.index("joint2")] = 1.0
+    p0 = robot.end_effector_position(q0)
+    goal = p0 + np.array([0.3, 0.0, 0.0])
+    ctrl = MPCController(
+        robot,
+        lambda: [FramePositionCost(goal, 1e3), TorqueRegularization(1e-3), VelocityRegularization(1e-2)],
+        lambda: [FramePositionCost(goal, 1e3)],
+        horizon=1.0,
+        nodes=50,
+        period=0.01,
+    )
+    traj = mm_dyn.simulate(robot, ctrl, q0, np.zeros(robot.nv), 2.0, 2e-3)
+    assert len(ctrl.solve_times) == 201  # t = 0, 0.01, ..., 2.0
+    wheels = np.abs(traj.tau[:, -2:])
+    assert wheels.max() <= 1.0 + 1e-12
+    assert wheels.max() > 0.99  # the bound binds
+    held = traj.tau[:-1].reshape(200, 5, robot.nu)  # τ held over each 10 ms period (5 simulation steps)
+    np.testing.assert_array_equal(held[:, 1:], held[:, :-1])
+    assert np.linalg.norm(traj.ee_position[-1] - goal) < 1e-3
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="period"):
+        MPCController(robot, [TorqueRegularization()], horizon=1.0, nodes=50, period=0.04)
+
+
 def test_errors(monkeypatch):
     robot = make_robot("planar_2dof")
     with pytest.raises(mm_dyn.InvalidArgumentError, match="integrator"):

@@ -77,7 +77,7 @@ class MPCController(Controller):
             time-varying references are evaluated at each node's absolute time.
         horizon: T [s].
         nodes: N (node step dt = T/N).
-        period: Sampling period P [s] (default dt).
+        period: Sampling period P ≤ dt [s] (default dt).
         model: Dynamics variant of the controller's model.
         integrator: ``"euler"`` (default, fast) or ``"rk4"``.
         iterations: FDDP iterations per sampling instant.
@@ -121,6 +121,13 @@ class MPCController(Controller):
             torque_bounds=torque_bounds,
         )
         self.period = self.optimizer.dt if period is None else as_positive("period", period)
+        if self.period > self.optimizer.dt * (1 + 1e-9):
+            raise InvalidArgumentError(
+                "period",
+                period,
+                f"a sampling period no longer than the node step T/N = {self.optimizer.dt:g} s (τ_0 would be "
+                "held longer than the optimiser assumes); use more nodes or a longer horizon",
+            )
         if not isinstance(iterations, int | np.integer) or iterations < 1:
             raise InvalidArgumentError("iterations", iterations, "a positive number of FDDP iterations")
         self.iterations = int(iterations)
@@ -139,7 +146,8 @@ class MPCController(Controller):
         self.sample_times: list[float] = []
 
     def _warm_start(self, t: float):
-        """Previous solution shifted to start at t (linear interpolation in time, last node held)."""
+        """Previous solution shifted to start at t: states interpolated linearly, each control from the
+        nearest node of the previous solution (the last node held)."""
         opt = self.optimizer
         if self._xs is None:
             return None, None
@@ -149,7 +157,7 @@ class MPCController(Controller):
         i1 = np.minimum(i0 + 1, opt.nodes)
         w = np.clip(k - i0, 0.0, 1.0)[:, None]
         xs = (1 - w) * self._xs[i0] + w * self._xs[i1]
-        us = self._us[np.minimum(np.floor(k[:-1] + 1e-9).astype(int), opt.nodes - 1)]
+        us = self._us[np.clip(np.floor(k[:-1] + 0.5).astype(int), 0, opt.nodes - 1)]
         return list(xs), list(us)
 
     def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
