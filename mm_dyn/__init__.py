@@ -12,6 +12,12 @@ controller::
 
 from .bundled import bundled_robots, example_robot_data_urdf, urdf_directory
 from .constraints import MimicJoint, PlatformConstraint, ResolvedCaster, ResolvedWheel
+from .derivatives import (
+    DerivativesNotAvailableError,
+    ForwardDynamicsDerivatives,
+    InverseDynamicsDerivatives,
+    Linearization,
+)
 from .dynamics import MODEL_VARIANTS, PartitionedDynamics, ReducedDynamics
 from .exceptions import (
     ExperimentError,
@@ -39,11 +45,15 @@ __version__ = "0.1.0"
 __all__ = [
     "MODEL_VARIANTS",
     "Caster",
+    "DerivativesNotAvailableError",
     "DifferentialDrive",
     "ExperimentError",
+    "ForwardDynamicsDerivatives",
     "FrameNotFoundError",
     "InvalidArgumentError",
+    "InverseDynamicsDerivatives",
     "JointNotFoundError",
+    "Linearization",
     "Mecanum",
     "MimicJoint",
     "MmDynError",

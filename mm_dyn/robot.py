@@ -16,6 +16,7 @@ import pinocchio as pin
 from ._validation import as_positive, as_vector
 from .constraints import BASE, MimicJoint, PlatformConstraint, ResolvedCaster, ResolvedWheel
 from .coordinates import CoordinatesMixin
+from .derivatives import DerivativesMixin
 from .dynamics import DynamicsMixin
 from .exceptions import FrameNotFoundError, InvalidArgumentError, JointNotFoundError, URDFError, WheelError
 from .kinematics import KinematicsMixin
@@ -24,7 +25,7 @@ from .urdf_model import BASE_JOINT_NAMES, PLATFORM_FRAME, MimicSpec, find_frame
 from .wheel_geometry import resolve_wheels
 
 
-class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin):
+class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin, DerivativesMixin):
     """A mobile manipulator: Pinocchio model, minimal coordinates, constraints, dynamics.
 
     Build one with :func:`load` or :func:`compose`.
