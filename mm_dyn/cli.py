@@ -1,4 +1,4 @@
-"""The ``mm-dyn`` command line: ``info``, ``check``, ``view`` and ``reproduce``."""
+"""The ``mm-dyn`` command line: ``info``, ``check``, ``view``, ``reproduce`` and ``study``."""
 
 from __future__ import annotations
 
@@ -64,16 +64,49 @@ def cmd_check(args) -> int:
 def cmd_reproduce(args) -> int:
     from . import experiments  # noqa: PLC0415
 
-    names = experiments.available() if args.experiment == "all" else [args.experiment]
+    if args.experiment == "all":
+        names = [n for n in experiments.available() if n not in experiments.NOT_IN_ALL]
+    else:
+        names = [args.experiment]
     out = Path(args.out)
     results = {}
     for name in names:
         mod = experiments.get(name)
         print(f"== {name} ==")
-        results[name] = mod.run(out / name if args.experiment == "all" else out, html=args.html, quick=args.quick)
+        kwargs = {}
+        if name == "robustness":
+            kwargs = {"draws": args.draws, "outside_draws": args.outside_draws}
+            kwargs.update(scheduler=args.scheduler, workers=args.workers)
+        results[name] = mod.run(
+            out / name if args.experiment == "all" else out, html=args.html, quick=args.quick, **kwargs
+        )
     if args.experiment == "all":
         args.robots, args.samples = None, 10
         cmd_check(args)
+    return 0
+
+
+def cmd_study(args) -> int:
+    from .studies import StudySpec, run_study, worst_cases, write_report  # noqa: PLC0415
+
+    spec = StudySpec.from_toml(args.file)
+    if args.samples is not None:
+        spec = spec.with_samples(args.samples)
+    out = Path(args.out) if args.out else Path("results") / Path(args.file).stem
+    scheduler = args.scheduler or ("serial" if args.workers == 0 else None)
+    res = run_study(spec, out, scheduler=scheduler, workers=args.workers or None, progress=not args.no_progress)
+    files = write_report(res.records, out, title=spec.name)
+    df = res.records
+    print(
+        f"{spec.name}: {len(df)} runs ({res.computed} computed now, {res.reused} stored; {res.mode}, "
+        f"{res.wall_time_s:.1f} s), {int((df.status != 'ok').sum())} diverged or failed"
+    )
+    ok = df[df.status == "ok"]
+    if len(ok):
+        print(ok.groupby(["reference", "controller"])[["ee_rms_m", "ee_max_m", "tau_peak_Nm"]].describe().T.to_string())
+    print("\nworst cases (largest RMS end-effector error):")
+    print(worst_cases(df, n=3).to_string(max_colwidth=60))
+    print(f"\nwrote {out / 'records.parquet'}, records.csv, study.json, " + ", ".join(files))
     return 0
 
 
@@ -95,12 +128,29 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--samples", type=int, default=10)
     p.add_argument("--out", default=None, help="write model_checks.json here")
     p.set_defaults(func=cmd_check)
-    p = sub.add_parser("reproduce", help="run one of the paper's experiments (or all)")
-    p.add_argument("experiment", choices=["all", "planning", "sliding-mode", "two-step"])
+    p = sub.add_parser(
+        "reproduce",
+        help="run one of the paper's experiments (or all)",
+        description="'all' runs every experiment except robustness (a Monte-Carlo of thousands of closed-loop "
+        "runs, minutes to hours: run it by name, with --draws to size it)",
+    )
+    p.add_argument("experiment", choices=["all", "planning", "robustness", "sliding-mode", "two-step"])
     p.add_argument("--out", default="results", help="output directory")
     p.add_argument("--html", action="store_true", help="also write a meshcat animation (HTML)")
     p.add_argument("--quick", action="store_true", help="shortened runs (for tests)")
+    p.add_argument("--draws", type=int, default=None, help="robustness: draws inside the ±30%% box (default 500)")
+    p.add_argument("--outside-draws", type=int, default=None, help="robustness: draws in the ±45%% box (default 200)")
+    p.add_argument("--scheduler", default=None, help="robustness: Dask scheduler address (default: a local cluster)")
+    p.add_argument("--workers", type=int, default=None, help="robustness: local Dask workers (default: the cores)")
     p.set_defaults(func=cmd_reproduce)
+    p = sub.add_parser("study", help="run a robustness study described in a TOML file; write records and figures")
+    p.add_argument("file", help="study description (TOML)")
+    p.add_argument("--scheduler", default=None, help="Dask scheduler address tcp://host:port (default: local cluster)")
+    p.add_argument("--workers", type=int, default=None, help="local Dask workers (default: the cores; 0: in-process)")
+    p.add_argument("--out", default=None, help="output directory (default: results/<file stem>); re-runs extend it")
+    p.add_argument("--samples", type=int, default=None, help="override the file's number of draws")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_study)
     p = sub.add_parser("view", help="show a robot in meshcat, or write a static HTML page")
     _add_robot_args(p)
     p.add_argument("--html", default=None, help="write a self-contained HTML file instead of serving")

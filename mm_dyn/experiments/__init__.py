@@ -11,9 +11,13 @@ import importlib
 #: Experiment name (as on the command line) -> module implementing it.
 EXPERIMENTS: dict[str, str] = {
     "planning": "mm_dyn.experiments.planning",
+    "robustness": "mm_dyn.experiments.robustness",
     "sliding-mode": "mm_dyn.experiments.sliding_mode",
     "two-step": "mm_dyn.experiments.two_step",
 }
+
+#: Experiments that ``mm-dyn reproduce all`` leaves out (too long for it; run them by name).
+NOT_IN_ALL: tuple[str, ...] = ("robustness",)
 
 
 def get(name: str):

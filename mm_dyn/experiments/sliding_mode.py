@@ -90,15 +90,38 @@ def make_references() -> dict:
     }
 
 
-def sliding_mode_settings(est, ref, q0: np.ndarray) -> dict:
-    """η, Φ and the uncertainty of the sliding-mode controller (rules of :data:`SETTINGS`)."""
+def sliding_mode_settings(
+    est,
+    ref,
+    q0: np.ndarray,
+    *,
+    lam: float | None = None,
+    uncertainty: dict | None = None,
+    eta_acceleration: float | None = None,
+    bandwidth: float | None = None,
+) -> dict:
+    """η, Φ and the uncertainty of the sliding-mode controller (rules of :data:`SETTINGS`).
+
+    Args:
+        est: The controller's robot (estimated parameters).
+        ref: The reference q_d(t).
+        q0: Configuration where K(q0) and k(0) are evaluated, shape (n,).
+        lam: λ [1/s]; default ``SETTINGS["lambda_1_per_s"]``.
+        uncertainty: ``{"inertial": ρ_I, "damping": ρ_D}``; default ``SETTINGS["uncertainty"]``.
+        eta_acceleration: η_i = a K_ii(q0), a [m/s² or rad/s²]; default ``SETTINGS["eta_acceleration"]``.
+        bandwidth: β [rad/s] of Φ_i = k_i(0) / (β K_ii(q0)); default from :data:`SETTINGS`.
+    """
+    lam = SETTINGS["lambda_1_per_s"] if lam is None else lam
+    uncertainty = SETTINGS["uncertainty"] if uncertainty is None else uncertainty
+    a = SETTINGS["eta_acceleration"] if eta_acceleration is None else eta_acceleration
+    beta = SETTINGS["boundary_layer_bandwidth_beta_rad_per_s"] if bandwidth is None else bandwidth
     v0 = np.zeros(est.nv)
     Kd = np.diag(est.reduced_dynamics(q0, v0).K).copy()
-    unc = ParameterUncertainty(**SETTINGS["uncertainty"])
-    eta = SETTINGS["eta_acceleration"] * Kd
-    probe = SlidingModeController(est, ref, SETTINGS["lambda_1_per_s"], uncertainty=unc, eta=eta)
+    unc = ParameterUncertainty(**uncertainty)
+    eta = a * Kd
+    probe = SlidingModeController(est, ref, lam, uncertainty=unc, eta=eta)
     k0 = probe.gain_at(0.0, q0, v0)
-    phi = k0 / (SETTINGS["boundary_layer_bandwidth_beta_rad_per_s"] * Kd)
+    phi = k0 / (beta * Kd)
     return {"uncertainty": unc, "eta": eta, "boundary_layer": phi, "k0": k0, "K_diag": Kd}
 
 
