@@ -94,7 +94,14 @@ def cmd_study(args) -> int:
         spec = spec.with_samples(args.samples)
     out = Path(args.out) if args.out else Path("results") / Path(args.file).stem
     scheduler = args.scheduler or ("serial" if args.workers == 0 else None)
-    res = run_study(spec, out, scheduler=scheduler, workers=args.workers or None, progress=not args.no_progress)
+    res = run_study(
+        spec,
+        out,
+        scheduler=scheduler,
+        workers=args.workers or None,
+        progress=not args.no_progress,
+        checkpoint_s=args.checkpoint,
+    )
     files = write_report(res.records, out, title=spec.name)
     df = res.records
     print(
@@ -150,6 +157,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", default=None, help="output directory (default: results/<file stem>); re-runs extend it")
     p.add_argument("--samples", type=int, default=None, help="override the file's number of draws")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--checkpoint", type=float, default=5.0, help="save the records at least every SECONDS (5)")
     p.set_defaults(func=cmd_study)
     p = sub.add_parser("view", help="show a robot in meshcat, or write a static HTML page")
     _add_robot_args(p)

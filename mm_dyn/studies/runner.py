@@ -161,7 +161,8 @@ def run_one(spec_json: str, draw: int, reference_name: str, controller_name: str
         idx = est.independent_indices
         q0 = est.neutral()
         q0[idx] = ref.position(0.0) + offset
-        traj = simulate(plant, ctrl, q0, np.zeros(est.nv), spec.t_final, spec.dt)
+        with np.errstate(over="ignore", invalid="ignore"):  # a blow-up is reported as "diverged"
+            traj = simulate(plant, ctrl, q0, np.zeros(est.nv), spec.t_final, spec.dt)
         qd = ref.position(traj.t)
         q_err = traj.q[:, idx] - qd
         q_des = np.tile(est.neutral(), (len(traj.t), 1))

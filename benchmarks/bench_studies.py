@@ -1,0 +1,104 @@
+"""Throughput of mm_dyn.studies: runs per second serially and on a local Dask cluster of 1 and 2 workers.
+
+Run ``python benchmarks/bench_studies.py [--runs N] [--t-final S]``. One study of N
+closed-loop runs (Section 5.2 set-up, ±30 % mass scaling, sliding mode and computed
+torque on the line) is executed
+
+- directly: the same runs as plain ``mm_dyn.simulate`` calls (the floor, no study code);
+- serially through :func:`mm_dyn.studies.run_study` (``scheduler="serial"``);
+- on a ``LocalCluster`` of 1 and of 2 worker processes, started and warmed up before the
+  clock starts (cluster start-up is printed separately).
+
+It prints runs/s, the speed-up over serial, and the per-run overhead of going through
+Dask, (T_dask,1 - T_serial) / N, as a fraction of the wall time of one 10 s run. The
+machine's load average is printed with the figures (a shared machine skews them).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+import numpy as np
+
+import mm_dyn
+from mm_dyn.studies import StudySpec, dask_client, run_study
+from mm_dyn.studies.runner import build_controller, reference
+
+
+def study(runs: int, t_final: float) -> StudySpec:
+    return StudySpec.from_dict(
+        {
+            "name": "bench",
+            "plant": {"robot": "omni_3dof"},
+            "controllers": {"sm": {"kind": "sliding_mode"}, "ct": {"kind": "computed_torque"}},
+            "references": ["line"],
+            "t_final": t_final,
+            "dt": 0.002,
+            "samples": runs // 2,
+            "seed": 1,
+            "conditions": [{"kind": "scale", "parameter": "mass", "bodies": "all", "low": 0.7, "high": 1.3}],
+        }
+    )
+
+
+def direct(spec: StudySpec) -> float:
+    """Seconds of the same number of plain simulate() calls (nominal plant: the floor)."""
+    est, plant = mm_dyn.load("omni_3dof"), mm_dyn.load("omni_3dof")
+    ref = reference("line")
+    q0 = est.neutral()
+    q0[est.independent_indices] = ref.position(0.0)
+    start = time.perf_counter()
+    for _ in range(spec.samples):
+        for c in spec.controllers:
+            mm_dyn.simulate(plant, build_controller(c, est, ref), q0, np.zeros(est.nv), spec.t_final, spec.dt)
+    return time.perf_counter() - start
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=16)
+    ap.add_argument("--t-final", type=float, default=2.0)
+    args = ap.parse_args()
+    spec = study(args.runs, args.t_final)
+    n = spec.samples * len(spec.controllers)
+    print(f"{n} runs of {spec.t_final:g} s (dt = {spec.dt:g} s, RK4), {os.cpu_count()} cores")
+    print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    rows = []
+    t_direct = direct(spec)
+    rows.append(("plain simulate() calls", t_direct, None))
+    t0 = time.perf_counter()
+    res = run_study(spec, None, scheduler="serial", progress=False)
+    t_serial = time.perf_counter() - t0
+    rows.append(("study, serial", t_serial, None))
+    timings = {}
+    for w in (1, 2):
+        t0 = time.perf_counter()
+        with dask_client("local", w) as client:
+            t_start = time.perf_counter() - t0
+            client.run(lambda: __import__("mm_dyn.studies.runner"))  # imports on the workers, as a long-lived cluster
+            t0 = time.perf_counter()
+            r = run_study(spec, None, scheduler=client, progress=False)
+            timings[w] = time.perf_counter() - t0
+        assert r.records.drop(columns="wall_time_s").equals(res.records.drop(columns="wall_time_s"))
+        rows.append((f"study, local Dask cluster, {w} worker{'s' if w > 1 else ''}", timings[w], t_start))
+    one = study(2, 10.0).with_samples(1)
+    t10 = direct(one) / 2  # one 10 s run (mean of SM and CT)
+    print()
+    print(f"{'execution':44s} {'wall [s]':>9s} {'runs/s':>8s} {'x serial':>9s} {'cluster start [s]':>18s}")
+    for name, t, ts in rows:
+        print(f"{name:44s} {t:9.2f} {n / t:8.2f} {t_serial / t:9.2f} {'' if ts is None else f'{ts:18.2f}'}")
+    overhead = (timings[1] - t_serial) / n
+    print()
+    print(f"one 10 s run (plain simulate, mean of SM and CT): {t10:.2f} s")
+    print(
+        f"Dask per-run overhead (T_1 worker - T_serial) / N: {overhead * 1e3:.1f} ms "
+        f"= {overhead / t10:.2%} of a 10 s run"
+    )
+    print(f"2 workers / serial throughput: {t_serial / timings[2]:.2f}x (target >= 1.7x)")
+    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+
+
+if __name__ == "__main__":
+    main()
