@@ -78,11 +78,16 @@ def study(box: float, draws: int, seed: int, t_final: float, name: str) -> Study
 
 
 def ratios(df):
-    """Per (draw, reference): CT and SM RMS EE errors, r = CT/SM, max |a - 1| of the draw."""
+    """Per (draw, reference): CT and SM RMS EE errors, r = CT/SM, max |a - 1| of the draw.
+
+    A run that diverged (or raised) counts as an infinite error: r = inf where only computed
+    torque diverged, 0 where only sliding mode did, NaN where both did.
+    """
     import pandas as pd
 
     factors = [c for c in df.columns if c.startswith("scale.")]
-    wide = df.pivot_table(index=["draw", "reference"], columns="controller", values="ee_rms_m", aggfunc="first")
+    df = df.assign(ee_rank=np.where(df.status == "ok", df.ee_rms_m, np.inf))  # a diverged run is the worst
+    wide = df.pivot_table(index=["draw", "reference"], columns="controller", values="ee_rank", aggfunc="first")
     wide = wide.rename(columns={"sliding_mode": "sm_ee_rms_m", "computed_torque": "ct_ee_rms_m"})
     dev = df.groupby(["draw", "reference"])[factors].first().sub(1.0).abs().max(axis=1).rename("max_deviation")
     out = pd.concat([wide, dev], axis=1).reset_index()
@@ -92,15 +97,20 @@ def ratios(df):
 
 def _summary(r) -> dict:
     x = r.ratio_ct_over_sm.to_numpy(dtype=float)
-    x = x[np.isfinite(x)]
+    both = int(np.isnan(x).sum())
+    x = x[~np.isnan(x)]
     if x.size == 0:
-        return {"draws": 0}
-    q = np.quantile(x, [0.0, 0.05, 0.25, 0.5, 0.75, 0.95, 1.0])
+        return {"draws": 0, "both_diverged": both}
+    q = np.quantile(x, [0.0, 0.05, 0.25, 0.5, 0.75, 0.95, 1.0], method="inverted_cdf")
     return {
         "draws": int(x.size),
         "fraction_sm_below_ct": float(np.mean(x > 1.0)),
+        "computed_torque_diverged": int(np.isinf(r.ct_ee_rms_m).sum()),
+        "sliding_mode_diverged": int(np.isinf(r.sm_ee_rms_m).sum()),
+        "both_diverged": both,
+        "ratio_quantiles_note": "ratio = inf where only computed torque diverged; quantiles are sample values",
         "ratio_quantiles": dict(zip(["min", "p05", "p25", "median", "p75", "p95", "max"], map(float, q), strict=True)),
-        "ratio_geometric_mean": float(np.exp(np.mean(np.log(x)))),
+        "ratio_geometric_mean_finite": float(np.exp(np.mean(np.log(x[np.isfinite(x) & (x > 0)])))),
     }
 
 
@@ -111,8 +121,17 @@ def _figure(inside, outside, box: float, out_dir: Path) -> str:
         a = ax[0]
         for r, lab, ls in ((inside, f"inside ±{box:.0%}", "-"), (outside, "outside the box", "--")):
             x = np.sort(r[r.reference == ref].ratio_ct_over_sm.dropna().to_numpy())
+            n_all = x.size
+            x = x[np.isfinite(x) & (x > 0)]  # inf (CT diverged) beyond the axis: the curve ends below 1
             if x.size:
-                a.step(x, np.arange(1, x.size + 1) / x.size, where="post", color=f"C{k}", ls=ls, label=f"{ref}, {lab}")
+                a.step(
+                    x,
+                    np.arange(1, x.size + 1) / n_all,
+                    where="post",
+                    color=f"C{k}",
+                    ls=ls,
+                    label=f"{ref}, {lab} ({n_all - x.size} of {n_all} off-scale)",
+                )
         b = ax[1]
         b.scatter(
             inside[inside.reference == ref].max_deviation,
@@ -233,7 +252,18 @@ def run(
             if sx.get("draws"):
                 qd = sx["ratio_quantiles"]
                 rows.append(
-                    [ref, key, sx["draws"], sx["fraction_sm_below_ct"], qd["min"], qd["p05"], qd["median"], qd["max"]]
+                    [
+                        ref,
+                        key,
+                        sx["draws"],
+                        sx["fraction_sm_below_ct"],
+                        sx["computed_torque_diverged"],
+                        sx["sliding_mode_diverged"],
+                        qd["min"],
+                        qd["p05"],
+                        qd["median"],
+                        qd["max"],
+                    ]
                 )
     settings = dict(s)
     settings.update({"t_final_used_s": t_final, "draws_used": n_in, "outside_draws_used": n_out})
@@ -253,7 +283,18 @@ def run(
     write_metrics(out_dir, metrics)
     print(
         format_table(
-            ["path", "set", "draws", "P(SM < CT)", "ratio min", "ratio p05", "ratio median", "ratio max"],
+            [
+                "path",
+                "set",
+                "draws",
+                "P(SM < CT)",
+                "CT diverged",
+                "SM diverged",
+                "ratio min",
+                "ratio p05",
+                "ratio median",
+                "ratio max",
+            ],
             rows,
             f"Section 5.2 Monte-Carlo on omni_3dof (Table 1) ± box, {t_final:g} s, ratio = RMS EE error CT / SM "
             "('outside': ±45 % draws with a factor beyond ±30 %)",
