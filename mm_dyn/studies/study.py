@@ -115,19 +115,25 @@ def run_study(
 
     last = time.perf_counter()
     computed = 0
-    for rec in execute(spec.to_json(), tasks, scheduler=scheduler, workers=workers, on_client=show_dashboard):
-        if rec["run_id"] in done:  # cannot happen with deterministic keys; never store a run twice
-            continue
-        done.add(rec["run_id"])
-        records.append(rec)
-        computed += 1
+    try:
+        for rec in execute(spec.to_json(), tasks, scheduler=scheduler, workers=workers, on_client=show_dashboard):
+            if rec["run_id"] in done:  # cannot happen with deterministic keys; never store a run twice
+                continue
+            done.add(rec["run_id"])
+            records.append(rec)
+            computed += 1
+            if bar is not None:
+                bar.update(1)
+            if store is not None and time.perf_counter() - last >= checkpoint_s:
+                store.save(to_frame(records), spec, csv=False)
+                last = time.perf_counter()
+    except BaseException:  # Ctrl-C or a lost cluster: keep what was computed, for the next call
+        if store is not None and computed:
+            store.save(to_frame(records), spec)
+        raise
+    finally:
         if bar is not None:
-            bar.update(1)
-        if store is not None and time.perf_counter() - last >= checkpoint_s:
-            store.save(to_frame(records), spec, csv=False)
-            last = time.perf_counter()
-    if bar is not None:
-        bar.close()
+            bar.close()
     df = to_frame(records)
     if store is not None:
         store.save(df, spec)
