@@ -273,3 +273,25 @@ def test_rerun_and_extend_recompute_nothing_that_exists(tmp_path):
     np.testing.assert_allclose(csv.ee_rms_m, more.records.ee_rms_m, rtol=1e-12)
     with pytest.raises(StudyMismatchError, match="t_final"):
         run_study(spec_with(samples=3, t_final=0.5), tmp_path, scheduler="serial")
+
+
+def test_study_command_writes_records_and_figures(tmp_path, capsys):
+    from mm_dyn.cli import main
+
+    f = tmp_path / "s.toml"
+    f.write_text(
+        'name = "cli"\nt_final = 0.3\nsamples = 2\nseed = 4\nreferences = ["circle"]\n'
+        '[plant]\nrobot = "omni_3dof"\n[controllers.ct]\nkind = "computed_torque"\n'
+        '[[conditions]]\nkind = "scale"\nparameter = "damping"\njoints = ["joint2"]\nlow = 0.5\nhigh = 2.0\n'
+    )
+    out = tmp_path / "o"
+    assert main(["study", str(f), "--out", str(out), "--workers", "0", "--no-progress"]) == 0
+    for name in ("records.parquet", "records.csv", "study.json", "ecdf.png", "boxplots.png", "worst_cases.csv"):
+        assert (out / name).stat().st_size > 0, name
+    df = pd.read_parquet(out / "records.parquet")
+    assert list(df.run_id) == ["000000/circle/ct", "000001/circle/ct"]
+    factors = [run_rng(4, i).uniform(0.5, 2.0) for i in range(2)]  # the only condition: one draw per run
+    np.testing.assert_array_equal(df["scale.damping.joint2"], factors)
+    assert "2 runs (2 computed now, 0 stored; serial" in capsys.readouterr().out
+    assert main(["study", str(f), "--out", str(out), "--workers", "0", "--samples", "3", "--no-progress"]) == 0
+    assert "3 runs (1 computed now, 2 stored" in capsys.readouterr().out
