@@ -8,6 +8,7 @@ seeds, same numbers), also when a worker dies mid-study or the study is interrup
 
 from __future__ import annotations
 
+import io
 import json
 import os
 import signal
@@ -119,8 +120,7 @@ def test_a_client_object_works_too(cluster, serial):
 
 def test_killed_worker_loses_and_duplicates_no_record(cluster, serial):
     address, workers = cluster
-    spec = StudySpec.from_dict({**STUDY, "name": "kill", "t_final": 1.0})
-    expected = run_study(spec, None, scheduler="serial").records
+    spec = StudySpec.from_dict(STUDY)
     victim = workers[1]
     records = []
     for rec in execute(spec.to_json(), study_tasks(spec), scheduler=address):
@@ -132,7 +132,7 @@ def test_killed_worker_loses_and_duplicates_no_record(cluster, serial):
     assert len(ids) == len(set(ids)) == 20
     from mm_dyn.studies import to_frame
 
-    _same(to_frame(records), expected)
+    _same(to_frame(records), serial)
     with distributed.Client(address) as c:
         assert len(c.scheduler_info()["workers"]) == 1
 
@@ -163,8 +163,8 @@ def test_interrupted_study_resumes_to_the_uninterrupted_records(tmp_path, serial
     n = 0
     deadline = time.time() + 120
     while time.time() < deadline and proc.poll() is None:
-        if parquet.exists():
-            n = len(pd.read_parquet(parquet))
+        if parquet.exists():  # one read of the bytes: the writer may replace the file between two opens
+            n = len(pd.read_parquet(io.BytesIO(parquet.read_bytes())))
             if n >= 4:
                 break
         time.sleep(0.02)
