@@ -1,4 +1,4 @@
-"""The ``mm-dyn`` command line: ``info``, ``check``, ``view`` and ``reproduce`` (``mm-dyn --help`` lists them)."""
+"""The ``mm-dyn`` command line: ``info``, ``check``, ``view``, ``reproduce`` and ``study`` (``mm-dyn --help``)."""
 
 from __future__ import annotations
 
@@ -86,13 +86,48 @@ def cmd_reproduce(args) -> int:
 
     out = Path(args.out)
     if args.experiment != "all":
+        kwargs = {}
+        if args.experiment == "robustness":
+            kwargs = {"draws": args.draws, "outside_draws": args.outside_draws}
+            kwargs.update(scheduler=args.scheduler, workers=args.workers)
         with step(f"mm-dyn reproduce {args.experiment}"):
-            experiments.get(args.experiment).run(out, html=args.html, quick=args.quick)
+            experiments.get(args.experiment).run(out, html=args.html, quick=args.quick, **kwargs)
         return 0
     from .experiments.runner import run_all  # noqa: PLC0415
 
     names = [n for n in experiments.available() if n not in experiments.NOT_IN_ALL]
     run_all([*names, "check"], out, html=args.html, quick=args.quick, jobs=args.jobs)
+    return 0
+
+
+def cmd_study(args) -> int:
+    from .studies import StudySpec, run_study, worst_cases, write_report  # noqa: PLC0415
+
+    spec = StudySpec.from_toml(args.file)
+    if args.samples is not None:
+        spec = spec.with_samples(args.samples)
+    out = Path(args.out) if args.out else Path("results") / Path(args.file).stem
+    scheduler = args.scheduler or ("serial" if args.workers == 0 else None)
+    res = run_study(
+        spec,
+        out,
+        scheduler=scheduler,
+        workers=args.workers or None,
+        progress=not args.no_progress,
+        checkpoint_s=args.checkpoint,
+    )
+    files = write_report(res.records, out, title=spec.name)
+    df = res.records
+    print(
+        f"{spec.name}: {len(df)} runs ({res.computed} computed now, {res.reused} stored; {res.mode}, "
+        f"{res.wall_time_s:.1f} s), {int((df.status != 'ok').sum())} diverged or failed"
+    )
+    ok = df[df.status == "ok"]
+    if len(ok):
+        print(ok.groupby(["reference", "controller"])[["ee_rms_m", "ee_max_m", "tau_peak_Nm"]].describe().T.to_string())
+    print("\nworst cases (largest RMS end-effector error):")
+    print(worst_cases(df, n=3).to_string(max_colwidth=60))
+    print(f"\nwrote {out / 'records.parquet'}, records.csv, study.json, " + ", ".join(files))
     return 0
 
 
@@ -121,7 +156,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--samples", type=int, default=10)
     p.add_argument("--out", default=None, help="write model_checks.json here")
     p.set_defaults(func=cmd_check)
-    p = sub.add_parser("reproduce", help="run an experiment (metrics.json, tables, figures), or all of them")
+    p = sub.add_parser(
+        "reproduce",
+        help="run an experiment (metrics.json, tables, figures), or all of them",
+        description="'all' runs every experiment except robustness (a Monte-Carlo of thousands of closed-loop "
+        "runs, minutes to hours: run it by name, with --draws to size it)",
+    )
     p.add_argument(
         "experiment",
         choices=["all", *experiments.EXPERIMENTS],
@@ -133,7 +173,20 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--html", action="store_true", help="also write a meshcat animation (HTML)")
     p.add_argument("--quick", action="store_true", help="shortened runs (for tests)")
     p.add_argument("--jobs", type=int, default=None, help="with `all`: processes at once (default: the cores)")
+    p.add_argument("--draws", type=int, default=None, help="robustness: draws inside the ±30%% box (default 500)")
+    p.add_argument("--outside-draws", type=int, default=None, help="robustness: draws in the ±45%% box (default 200)")
+    p.add_argument("--scheduler", default=None, help="robustness: Dask scheduler address (default: a local cluster)")
+    p.add_argument("--workers", type=int, default=None, help="robustness: local Dask workers (default: the cores)")
     p.set_defaults(func=cmd_reproduce)
+    p = sub.add_parser("study", help="run a robustness study described in a TOML file; write records and figures")
+    p.add_argument("file", help="study description (TOML)")
+    p.add_argument("--scheduler", default=None, help="Dask scheduler address tcp://host:port (default: local cluster)")
+    p.add_argument("--workers", type=int, default=None, help="local Dask workers (default: the cores; 0: in-process)")
+    p.add_argument("--out", default=None, help="output directory (default: results/<file stem>); re-runs extend it")
+    p.add_argument("--samples", type=int, default=None, help="override the file's number of draws")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--checkpoint", type=float, default=5.0, help="save the records at least every SECONDS (5)")
+    p.set_defaults(func=cmd_study)
     p = sub.add_parser("view", help="show a robot in meshcat, or write a static HTML page")
     _add_robot_args(p)
     p.add_argument("--html", default=None, help="write a self-contained HTML file instead of serving")

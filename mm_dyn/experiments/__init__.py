@@ -12,12 +12,13 @@ import importlib
 EXPERIMENTS: dict[str, str] = {
     "mpc": "mm_dyn.experiments.mpc",
     "planning": "mm_dyn.experiments.planning",
+    "robustness": "mm_dyn.experiments.robustness",
     "sliding-mode": "mm_dyn.experiments.sliding_mode",
     "two-step": "mm_dyn.experiments.two_step",
 }
 
-#: Experiments that ``mm-dyn reproduce all`` leaves out (run them by name).
-NOT_IN_ALL: tuple[str, ...] = ()
+#: Experiments that ``mm-dyn reproduce all`` leaves out (too long for it; run them by name).
+NOT_IN_ALL: tuple[str, ...] = ("robustness",)
 
 
 def get(name: str):
