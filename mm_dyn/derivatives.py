@@ -40,7 +40,7 @@ from .dynamics import _spd_solve
 from .exceptions import MmDynError
 
 #: Wheel kinds whose contact constraint is constant in the platform frame (F = F(phi)).
-HEADING_ONLY_WHEEL_KINDS: tuple[str, ...] = ("conventional", "omni")
+HEADING_ONLY_WHEEL_KINDS: tuple[str, ...] = ("conventional", "omni", "swedish")
 
 
 class DerivativesNotAvailableError(MmDynError, NotImplementedError):
@@ -136,14 +136,14 @@ class DerivativesMixin:
         cached = getattr(self, "_F_parts", None)
         if cached is not None and cached[0] is cons:  # rebuilt by refresh(): checked again
             return cached[1]
-        kinds = sorted({w.kind for w in self.wheels} - set(HEADING_ONLY_WHEEL_KINDS))
-        if type(cons) is not PlatformConstraint or kinds or not hasattr(cons, "_Fk"):
+        if not (isinstance(cons, PlatformConstraint) and cons.platform_frame_constant and hasattr(cons, "_Fk")):
+            casters = [c.swivel for c in getattr(cons, "casters", ())]
             raise DerivativesNotAvailableError(
                 self.name,
                 "F(q) depends on coordinates other than the heading phi"
-                + (f" (wheel kinds {kinds})" if kinds else "")
-                + "; the derivatives cover wheels bolted to the platform body, of kinds "
-                + f"{list(HEADING_ONLY_WHEEL_KINDS)}",
+                + (f" (caster swivel joints {casters})" if casters else "")
+                + "; the heading-only form F = F_k + cos(phi) F_c + sin(phi) F_s needs a constraint that is "
+                "constant in the platform frame (conventional, omni and Swedish wheels, mimic joints)",
             )
         self._F_parts = (cons, (cons._Fk, cons._Fc, cons._Fs))
         return self._F_parts[1]

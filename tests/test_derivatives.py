@@ -102,7 +102,7 @@ def test_linearize(name):
         np.testing.assert_allclose(A[:n, :n], dFv, atol=1e-8)
 
 
-def test_bad_input_and_unsupported_basis(monkeypatch):
+def test_bad_input_and_unsupported_basis():
     robot = make_robot("planar_2dof")
     q, v, tau = robot.neutral(), np.zeros(robot.nv), np.zeros(robot.nu)
     with pytest.raises(mm_dyn.ShapeError):
@@ -111,9 +111,7 @@ def test_bad_input_and_unsupported_basis(monkeypatch):
         robot.linearize(q, np.full(robot.nv, np.nan), tau)
     with pytest.raises(mm_dyn.ModelVariantError):
         robot.forward_dynamics_derivatives(q, v, tau, model="rigid")
-    # a robot whose wheel kind makes F depend on more than phi is refused, not answered wrongly
-    other = mm_dyn.load("planar_2dof")
-    wheel = other.wheels[0]
-    monkeypatch.setattr(other, "wheels", (type(wheel)(**{**wheel.__dict__, "kind": "caster"}), *other.wheels[1:]))
-    with pytest.raises(DerivativesNotAvailableError, match="caster"):
-        other.forward_dynamics_derivatives(q, v, tau)
+    # a robot whose F depends on more than phi (casters) is refused, not answered wrongly
+    other = mm_dyn.load("caster_2dof")
+    with pytest.raises(DerivativesNotAvailableError, match="caster_front_swivel_joint"):
+        other.forward_dynamics_derivatives(other.neutral(), np.zeros(other.nv), np.zeros(other.nu))

@@ -1,0 +1,63 @@
+"""Analytic derivatives for Swedish/mecanum wheels and mimic joints, against central finite differences."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from .conftest import random_state
+from .test_derivatives import VARIANTS, _central, _rel
+from .test_wheels import build
+
+#: states per robot (the variant cycles over them); TIAGo Pro (n = 36) is slower per state
+N_STATES = {"mecanum_5dof": 100, "tiago_pro": 30}
+
+
+def _fd_jacobians(robot, q, v, tau, variant, h=1e-6):
+    fd = robot.forward_dynamics
+    Jq = _central(lambda x: fd(x, v, tau, model=variant), q, h)
+    Jv = _central(lambda x: fd(q, x, tau, model=variant), v, h)
+    Jt = _central(lambda x: fd(q, v, x, model=variant), tau, h)
+    return Jq, Jv, Jt
+
+
+@pytest.mark.parametrize("name", ["mecanum_5dof", "tiago_pro"])
+def test_forward_derivatives_of_platform_frame_constant_robots(name):
+    """Mecanum wheels (and TIAGo Pro's mimic rows): ∂v'/∂(q, v, τ) within 1e-6 of central differences."""
+    robot = build(name)
+    assert robot.constraint.platform_frame_constant
+    assert {w.kind for w in robot.wheels} == {"swedish"}
+    rng = np.random.default_rng(5)
+    worst = 0.0
+    for i in range(N_STATES[name]):
+        variant = VARIANTS[i % 3]
+        q, v, tau = random_state(robot, rng)
+        d = robot.forward_dynamics_derivatives(q, v, tau, model=variant)
+        np.testing.assert_allclose(d.vdot, robot.forward_dynamics(q, v, tau, model=variant), rtol=1e-10, atol=1e-10)
+        Jq, Jv, Jt = _fd_jacobians(robot, q, v, tau, variant)
+        worst = max(worst, _rel(d.dvdot_dq, Jq), _rel(d.dvdot_dv, Jv), _rel(d.dvdot_dtau, Jt))
+    assert worst < 1e-6, worst
+
+
+@pytest.mark.parametrize("name", ["mecanum_5dof", "tiago_pro"])
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_inverse_derivatives_of_platform_frame_constant_robots(name, variant):
+    """Inverse map against central differences of inverse_dynamics and the K-form of the forward map."""
+    robot = build(name)
+    rng = np.random.default_rng(13)
+    inv = robot.inverse_dynamics
+    for _ in range(2):
+        q, v, tau = random_state(robot, rng)
+        vdot = robot.forward_dynamics(q, v, tau, model=variant)
+        d = robot.inverse_dynamics_derivatives(q, v, vdot, model=variant)
+        f = robot.forward_dynamics_derivatives(q, v, tau, model=variant)
+        np.testing.assert_allclose(d.tau, inv(q, v, vdot, model=variant), rtol=1e-10, atol=1e-10)
+        assert _rel(d.dtau_dq, _central(lambda x, v=v, a=vdot: inv(x, v, a, model=variant), q, 1e-6)) < 1e-6
+        assert _rel(d.dtau_dv, _central(lambda x, q=q, a=vdot: inv(q, x, a, model=variant), v, 1e-6)) < 1e-6
+        assert _rel(d.dtau_dvdot, _central(lambda x, q=q, v=v: inv(q, v, x, model=variant), vdot, 1e-6)) < 1e-6
+        # S τ = K v' - C: S ∂τ/∂v' = K, and along the forward map S ∂τ/∂x = -K ∂v'/∂x
+        S = robot.reduced_dynamics(q, v, model=variant).S
+        np.testing.assert_allclose(S @ d.dtau_dvdot, f.K, rtol=1e-9, atol=1e-9 * np.abs(f.K).max())
+        scale = np.abs(f.K @ f.dvdot_dq).max() + 1.0
+        np.testing.assert_allclose(S @ d.dtau_dq, -f.K @ f.dvdot_dq, atol=1e-8 * scale)
+        np.testing.assert_allclose(S @ d.dtau_dv, -f.K @ f.dvdot_dv, atol=1e-8 * scale)
