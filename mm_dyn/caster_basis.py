@@ -96,6 +96,53 @@ class CasterGeometry:
         )
         return np.array([gb, gt]), np.array([dgb, dgt])
 
+    def rows_second(self, beta: float) -> np.ndarray:
+        """d²G/dβ² ∈ R^{2×3}, exact (for the second derivatives of the dynamics, not per step).
+
+        Every planar vector X ∈ {a, t, ρ} turns with β: X' = σ z×X, X'' = -X
+        (σ² = 1), c' = ρ', c'' = -ρ; the quotients g = -n/d follow from
+        (n/d)' = (n' - (n/d) d')/d and (n/d)'' = (n'' - 2 (n/d)' d' - (n/d) d'')/d.
+        """
+        sg = self.sign
+        cb, sb = math.cos(sg * beta), math.sin(sg * beta)
+        rot = np.array([[cb, -sb], [sb, cb]])
+        a, rho = rot @ self.axle, rot @ self.offset
+        c = self.axis_point + rho
+
+        def jet(x):  # (x, x', x'') of a vector turning with the swivel
+            return x, sg * _zc(x), -x
+
+        def dot(u, w):  # (u·w, (u·w)', (u·w)'')
+            return u[0] @ w[0], u[1] @ w[0] + u[0] @ w[1], u[2] @ w[0] + 2.0 * u[1] @ w[1] + u[0] @ w[2]
+
+        def cross(u, w):  # (-u_x w_y + u_y w_x) and its two derivatives
+            def cr(x, y):
+                return -x[0] * y[1] + x[1] * y[0]
+
+            d2 = cr(u[2], w[0]) + 2.0 * cr(u[1], w[1]) + cr(u[0], w[2])
+            return cr(u[0], w[0]), cr(u[1], w[0]) + cr(u[0], w[1]), d2
+
+        A = jet(a)
+        T = jet(_zc(a))
+        R = jet(rho)
+        C = (c, R[1], R[2])
+        ZR = (_zc(rho), _zc(R[1]), _zc(R[2]))
+        den = tuple(sg * x for x in dot(A, ZR))
+        kk = tuple(sg * x for x in dot(T, ZR))
+
+        def vec3(X):  # (X_x, X_y, cross(X, c)) with its derivatives, each shape (3,)
+            cr = cross(X, C)
+            return tuple(np.array([X[j][0], X[j][1], cr[j]]) for j in range(3))
+
+        n0, n1, n2 = vec3(A)
+        m2 = vec3(T)[2]
+        q0 = n0 / den[0]
+        q1 = (n1 - q0 * den[1]) / den[0]
+        q2 = (n2 - 2.0 * q1 * den[1] - q0 * den[2]) / den[0]
+        gb, dgb, ddgb = -q0, -q1, -q2
+        ddgt = -(m2 + kk[2] * gb + 2.0 * kk[1] * dgb + kk[0] * ddgb) / self.radius
+        return np.array([ddgb, ddgt])
+
 
 def rotate(X: np.ndarray, c: float, s: float, base_in_v: bool) -> np.ndarray:
     """T(phi) X P(phi)ᵀ: base rows 0, 1 rotated to the world; base columns too when v holds the base rates."""
@@ -174,6 +221,15 @@ class CasterBasis:
             N[rows] = G @ self._nu_b
             drift[rows] = (G[0] @ nu_b) * (dG @ nu_b)
         return N, N @ mu, drift
+
+    def second_partials(self, q: np.ndarray) -> dict[int, np.ndarray]:
+        """{swivel index i: ∂²Ñ/∂β_i²} (∂²Ñ/∂β_i∂β_j = 0 for i ≠ j: each caster's rows depend on its own β)."""
+        out = {}
+        for g in self.casters:
+            d = np.zeros_like(self.N0)
+            d[[g.swivel_index, g.wheel_index]] = g.rows_second(q[g.swivel_index]) @ self._nu_b
+            out[g.swivel_index] = d
+        return out
 
     def partials(self, q: np.ndarray) -> dict[int, np.ndarray]:
         """{swivel index i: ∂Ñ/∂β_i}."""

@@ -38,6 +38,8 @@ import pinocchio as pin
 from .constraints import PlatformConstraint
 from .dynamics import _spd_solve
 from .exceptions import MmDynError
+from .general_derivatives import forward_derivatives as _forward_general
+from .general_derivatives import inverse_derivatives as _inverse_general
 
 #: Wheel kinds whose contact constraint is constant in the platform frame (F = F(phi)).
 HEADING_ONLY_WHEEL_KINDS: tuple[str, ...] = ("conventional", "omni", "swedish")
@@ -148,6 +150,13 @@ class DerivativesMixin:
         self._F_parts = (cons, (cons._Fk, cons._Fc, cons._Fs))
         return self._F_parts[1]
 
+    def _general_basis(self) -> bool:
+        """True where F depends on more than phi (casters): the general path of :mod:`mm_dyn.general_derivatives`."""
+        cons = self.constraint
+        if not isinstance(cons, PlatformConstraint) or cons.platform_frame_constant:
+            return False
+        return cons.caster_basis is not None
+
     def _variant_id_derivatives(self, qp: np.ndarray, qdot: np.ndarray, a: np.ndarray, variant: str):
         """(ID, ∂ID/∂q, ∂ID/∂q', M) of the variant's inverse dynamics at (q, q', q'').
 
@@ -231,6 +240,8 @@ class DerivativesMixin:
         v = self._check_v(v)
         tau = self._check_tau(tau)
         variant = self._check_variant(model)
+        if self._general_basis():
+            return ForwardDynamicsDerivatives(*_forward_general(self, q, v, tau, variant)[:5])
         self._basis_parts()
         return self._fd_derivatives(q, v, tau, variant)
 
@@ -309,6 +320,8 @@ class DerivativesMixin:
         v = self._check_v(v)
         vdot = self._check_v(vdot, "vdot")
         variant = self._check_variant(model)
+        if self._general_basis():
+            return InverseDynamicsDerivatives(*_inverse_general(self, q, v, vdot, variant))
         self._basis_parts()
         tau = self._reduced(q, v, variant).inverse(vdot)
         F, dF, tau_id, dID_dq, dID_dv, M = self._partials(q, v, vdot, variant)
@@ -333,6 +346,8 @@ class DerivativesMixin:
         The q' rows hold ∂(F(q) v)/∂q = (∂F/∂phi v) e_phiᵀ and F(q).
         ``A, B = robot.linearize(q, v, tau)`` unpacks the two matrices.
         """
+        if self._general_basis():
+            return self._linearize_general(q, v, tau, model)
         d = self.forward_dynamics_derivatives(q, v, tau, model)
         q = self._check_q(q)
         v = self._check_v(v)
@@ -346,6 +361,22 @@ class DerivativesMixin:
         B = np.zeros((n + nv, self.nu))
         B[n:] = d.dvdot_dtau
         return Linearization(np.concatenate([qdot, d.vdot]), A, B)
+
+    def _linearize_general(self, q, v, tau, model) -> Linearization:
+        """:meth:`linearize` where F depends on more than phi: ∂(F v)/∂q = [∂F/∂q_k v]_k (casters)."""
+        q = self._check_q(q)
+        v = self._check_v(v)
+        tau = self._check_tau(tau)
+        vdot, dq, dv, dtau, _, kin = _forward_general(self, q, v, tau, self._check_variant(model))
+        n, nv = self.n, self.nv
+        A = np.zeros((n + nv, n + nv))
+        A[:n, :n] = kin.P
+        A[:n, n:] = kin.jet.F
+        A[n:, :n] = dq
+        A[n:, n:] = dv
+        B = np.zeros((n + nv, self.nu))
+        B[n:] = dtau
+        return Linearization(np.concatenate([kin.qdot, vdot]), A, B)
 
 
 __all__ = [

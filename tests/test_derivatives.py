@@ -111,7 +111,10 @@ def test_bad_input_and_unsupported_basis():
         robot.linearize(q, np.full(robot.nv, np.nan), tau)
     with pytest.raises(mm_dyn.ModelVariantError):
         robot.forward_dynamics_derivatives(q, v, tau, model="rigid")
-    # a robot whose F depends on more than phi (casters) is refused, not answered wrongly
+    # the heading-only form F = F_k + cos(phi) F_c + sin(phi) F_s (which the Crocoddyl action model
+    # builds on) is refused for casters, not answered wrongly; their derivatives take the general path
+    from mm_dyn.optimal_control import differential_action_model
+
     other = mm_dyn.load("caster_2dof")
     with pytest.raises(DerivativesNotAvailableError, match="caster_front_swivel_joint"):
-        other.forward_dynamics_derivatives(other.neutral(), np.zeros(other.nv), np.zeros(other.nu))
+        differential_action_model(other, [])

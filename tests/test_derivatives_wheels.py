@@ -10,7 +10,7 @@ from .test_derivatives import VARIANTS, _central, _rel
 from .test_wheels import build
 
 #: states per robot (the variant cycles over them); TIAGo Pro (n = 36) is slower per state
-N_STATES = {"mecanum_5dof": 100, "tiago_pro": 30}
+N_STATES = {"mecanum_5dof": 100, "tiago_pro": 100}
 
 
 def _fd_jacobians(robot, q, v, tau, variant, h=1e-6):
@@ -50,7 +50,7 @@ def test_inverse_derivatives_of_platform_frame_constant_robots(name, variant):
         q, v, tau = random_state(robot, rng)
         vdot = robot.forward_dynamics(q, v, tau, model=variant)
         d = robot.inverse_dynamics_derivatives(q, v, vdot, model=variant)
-        f = robot.forward_dynamics_derivatives(q, v, tau, model=variant)
+        f = robot.forward_dynamics_derivatives(q, v, d.tau, model=variant)  # at the τ the inverse returns
         np.testing.assert_allclose(d.tau, inv(q, v, vdot, model=variant), rtol=1e-10, atol=1e-10)
         assert _rel(d.dtau_dq, _central(lambda x, v=v, a=vdot: inv(x, v, a, model=variant), q, 1e-6)) < 1e-6
         assert _rel(d.dtau_dv, _central(lambda x, q=q, a=vdot: inv(q, x, a, model=variant), v, 1e-6)) < 1e-6
