@@ -21,10 +21,15 @@ friction; for ``"no_coupling"``/``"decoupled"`` the variant's blocks, see
 where Aᵀλ = ID - Eτ is the wheels' constraint force, ∂r/∂v = Fᵀ(∂ID/∂q' F + M ∂(F'v)/∂v)
 and ∂v'/∂τ = K⁻¹ S. ∂ID/∂q, ∂ID/∂q' and M come from ``pin.computeRNEADerivatives``.
 
-With every wheel bolted to the platform body (conventional and omni wheels), F
+When the constraint is constant in the platform frame
+(:attr:`~mm_dyn.constraints.PlatformConstraint.platform_frame_constant`: conventional,
+omni and Swedish/mecanum wheels bolted to the platform body, URDF mimic rows), F
 depends on the heading phi alone, F = F_k + cos(phi) F_c + sin(phi) F_s, so ∂F/∂q
-has one non-zero slice ∂F/∂phi, and ∂²F/∂phi² is exact as well. Robots whose F
-depends on other coordinates raise :class:`DerivativesNotAvailableError`.
+has one non-zero slice ∂F/∂phi, and ∂²F/∂phi² is exact as well: the fast path here.
+With casters F depends on the swivel angles too; the general chain rule with every
+∂F/∂q_k and ∂²F/∂q_j∂q_k (exact, closed form) is in :mod:`mm_dyn.general_derivatives`.
+:class:`DerivativesNotAvailableError` remains for a constraint neither path covers
+and for callers that need the heading-only form (the Crocoddyl action models).
 """
 
 from __future__ import annotations
@@ -234,7 +239,7 @@ class DerivativesMixin:
             The :class:`ForwardDynamicsDerivatives`.
 
         Raises:
-            DerivativesNotAvailableError: F(q) depends on more than the heading.
+            DerivativesNotAvailableError: F(q) is of a form neither path covers.
         """
         q = self._check_q(q)
         v = self._check_v(v)
@@ -313,7 +318,7 @@ class DerivativesMixin:
         derivative of the (least-norm) solution.
 
         Raises:
-            DerivativesNotAvailableError: F(q) depends on more than the heading.
+            DerivativesNotAvailableError: F(q) is of a form neither path covers.
             InvalidArgumentError: the inputs cannot produce v' (under-actuated platform).
         """
         q = self._check_q(q)
@@ -343,7 +348,8 @@ class DerivativesMixin:
     def linearize(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, model: str = "full") -> Linearization:
         """A = ∂f/∂x and B = ∂f/∂τ of x' = f(x, τ) = [F(q) v; v'(q, v, τ)], x = [q; v].
 
-        The q' rows hold ∂(F(q) v)/∂q = (∂F/∂phi v) e_phiᵀ and F(q).
+        The q' rows hold ∂(F(q) v)/∂q = (∂F/∂phi v) e_phiᵀ and F(q) (with casters
+        ∂(F(q) v)/∂q = [∂F/∂q_k v]_k over the heading and the swivel angles).
         ``A, B = robot.linearize(q, v, tau)`` unpacks the two matrices.
         """
         if self._general_basis():
