@@ -62,7 +62,12 @@ class CasterGeometry:
     radius: float
 
     def rows(self, beta: float) -> tuple[np.ndarray, np.ndarray]:
-        """G(β) ∈ R^{2×3} (rows β', θ' per unit ν_b) and dG/dβ (scalar arithmetic: called per step)."""
+        """G(β) ∈ R^{2×3} (rows β', θ' per unit ν_b) and dG/dβ."""
+        flat = np.array(self.rows_flat(beta))
+        return flat[:6].reshape(2, 3), flat[6:].reshape(2, 3)
+
+    def rows_flat(self, beta: float) -> tuple[float, ...]:
+        """G(β) and dG/dβ as 12 floats, row-major (scalar arithmetic: called per step)."""
         sg = self.sign
         cb, sb = math.cos(sg * beta), math.sin(sg * beta)
         a0x, a0y = self.axle
@@ -94,7 +99,7 @@ class CasterGeometry:
             -(dm + dk * g + k * dg) * ir
             for dm, g, dg in ((dm0, gb[0], dgb[0]), (dm1, gb[1], dgb[1]), (dm2, gb[2], dgb[2]))
         )
-        return np.array([gb, gt]), np.array([dgb, dgt])
+        return (*gb, *gt, *dgb, *dgt)
 
 
 def rotate(X: np.ndarray, c: float, s: float, base_in_v: bool) -> np.ndarray:
@@ -145,6 +150,7 @@ class CasterBasis:
         self.casters = casters
         self.base_in_v = base_in_v
         self._nu_b = np.ascontiguousarray(N0[:3])  # ν_b = N0[:3] mu (constant)
+        self._rows = np.array([i for g in casters for i in (g.swivel_index, g.wheel_index)], dtype=int)
 
     def body(self, q: np.ndarray) -> np.ndarray:
         """Ñ(β) ∈ R^{n×nv}."""
@@ -165,14 +171,14 @@ class CasterBasis:
 
     def body_and_drift(self, q: np.ndarray, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(Ñ(β), nu = Ñ mu, Ñ' mu) along nu, with β' = nu[swivel] (the fast path's per-step call)."""
+        flat = np.array([x for g in self.casters for x in g.rows_flat(q[g.swivel_index])]).reshape(-1, 12)
+        G = flat[:, :6].reshape(-1, 3)  # rows (β', θ') of every caster
+        dG = flat[:, 6:].reshape(-1, 3)
         N = self.N0.copy()
-        drift = np.zeros(N.shape[0])
+        N[self._rows] = G @ self._nu_b
         nu_b = self._nu_b @ mu
-        for g in self.casters:
-            G, dG = g.rows(q[g.swivel_index])
-            rows = [g.swivel_index, g.wheel_index]
-            N[rows] = G @ self._nu_b
-            drift[rows] = (G[0] @ nu_b) * (dG @ nu_b)
+        drift = np.zeros(N.shape[0])
+        drift[self._rows] = np.repeat(G[0::2] @ nu_b, 2) * (dG @ nu_b)
         return N, N @ mu, drift
 
     def partials(self, q: np.ndarray) -> dict[int, np.ndarray]:
