@@ -17,7 +17,14 @@ from ._validation import as_positive, as_vector
 from .constraints import BASE, MimicJoint, PlatformConstraint, ResolvedCaster, ResolvedWheel
 from .coordinates import CoordinatesMixin
 from .dynamics import DynamicsMixin
-from .exceptions import FrameNotFoundError, InvalidArgumentError, JointNotFoundError, URDFError, WheelError
+from .exceptions import (
+    FrameNotFoundError,
+    InvalidArgumentError,
+    JointNotFoundError,
+    PlatformError,
+    URDFError,
+    WheelError,
+)
 from .kinematics import KinematicsMixin
 from .platforms import Platform
 from .urdf_model import BASE_JOINT_NAMES, PLATFORM_FRAME, MimicSpec, find_frame
@@ -279,7 +286,20 @@ class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin):
     # -- wheel-free (kinematic) coordinates, for planning --------------------------------------
     @property
     def kinematic_indices(self) -> np.ndarray:
-        """Indices of the kinematic coordinates (platform pose and arm joints, no wheels) in q."""
+        """Indices of the kinematic coordinates (platform pose and arm joints, no wheels) in q.
+
+        Raises:
+            PlatformError: the robot has casters or mimic joints, whose coordinates the wheel-free
+                (planning) form does not reconstruct yet.
+        """
+        if len(self.casters) or len(self.mimic_joints):
+            raise PlatformError(
+                f"robot {self.name!r} has "
+                + ("casters" if len(self.casters) else "mimic joints")
+                + ": the wheel-free kinematic coordinates used by planning do not reconstruct their "
+                "dependent coordinates yet; plan on a model without them (locked_joints=[...] for mimic joints) "
+                "or use the full dynamics (robot.F, simulate)"
+            )
         return np.setdiff1d(np.arange(self.n), self.wheel_indices)
 
     def no_slip_matrix(self, q: np.ndarray) -> np.ndarray:

@@ -112,3 +112,11 @@ def test_closed_form_caster_basis_equals_the_jacobian_based_one(name):
         np.testing.assert_allclose(cons.basis_dot(q, qdot), cons.basis_dot_general(q, qdot), atol=1e-11)
     with pytest.raises(mm_dyn.PlatformError, match="swivel angles"):
         cons.basis(0.3)
+
+
+def test_wheel_free_planning_form_refuses_casters_instead_of_ignoring_them():
+    robot = mm_dyn.load("caster_2dof")
+    with pytest.raises(mm_dyn.PlatformError, match="casters"):
+        robot.no_slip_matrix(robot.neutral())
+    with pytest.raises(mm_dyn.PlatformError, match="casters"):
+        robot.kinematic_indices  # noqa: B018
