@@ -20,8 +20,10 @@ specification and a Pinocchio model into:
 When every wheel is bolted to the platform body (no casters) the constraint is
 constant in the platform frame (:attr:`PlatformConstraint.platform_frame_constant`):
 F depends on the heading phi alone, F(phi) = F_k + cos(phi) F_c + sin(phi) F_s,
-and F'v = phi' ∂F/∂phi v. With casters, F depends on the caster swivel angles
-too and only the general path above holds.
+and F'v = phi' ∂F/∂phi v. With casters, F depends on the caster swivel angles β
+too: F = T(phi) Ñ(β) P(phi)ᵀ in closed form (:mod:`mm_dyn.caster_basis`), checked
+at load against the Jacobian-based path (:meth:`PlatformConstraint.basis_general`,
+:meth:`PlatformConstraint.basis_dot_general`), which holds for any platform.
 """
 
 from __future__ import annotations
