@@ -189,3 +189,22 @@ def test_cli_info_shows_inputs_locked_and_passive_joints(capsys):
     assert "passive joints: head_2_joint" in out
     inputs = next(line for line in out.splitlines() if "inputs tau" in line)
     assert "head_1_joint" in inputs and "head_2_joint" not in inputs
+
+
+def test_locked_model_keeps_its_visual_geometry_consistent():
+    robot = _tiago(locked_joints=["hand_*"])
+    geom = robot.visual_model
+    assert len(geom.geometryObjects) > 0
+    assert max(g.parentJoint for g in geom.geometryObjects) < robot.model.njoints
+
+
+def test_cli_info_builds_a_mecanum_platform(capsys):
+    from mm_dyn.cli import main
+
+    path = mm_dyn.urdf_directory() / "mecanum_5dof.urdf"
+    wheels = ",".join(f"wheel_{k}_joint" for k in ("front_left", "front_right", "rear_left", "rear_right"))
+    assert main(["info", str(path), "--mecanum-wheels", wheels, "--end-effector", "tool"]) == 0
+    out = capsys.readouterr().out
+    assert "(Mecanum)" in out and "roller angle 45 deg" in out and "roller angle -45 deg" in out
+    assert main(["info", str(path), "--mecanum-wheels", "a,b", "--end-effector", "tool"]) == 2
+    assert "four joints" in capsys.readouterr().err
