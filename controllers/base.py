@@ -80,9 +80,7 @@ def require_integrable(robot: MobileManipulator, law: str) -> None:
     Raises:
         ControlLawNotApplicableError: a nonholonomic platform (a differential drive).
     """
-    if robot.no_slip_matrix(robot.neutral()).shape[0] > 0 or not set(robot.base_indices) <= set(
-        robot.independent_indices.tolist()
-    ):
+    if robot.constraint.k_kinematic > 0 or not set(robot.base_indices) <= set(robot.independent_indices.tolist()):
         raise ControlLawNotApplicableError(
             law,
             f"robot {robot.name!r} has a nonholonomic platform ({type(robot.platform).__name__}): its reduced "
