@@ -1,4 +1,4 @@
-"""Accuracy figures of the wheeled robots of issue 9 against independent references.
+"""Accuracy figures of the new wheeled robots against independent references.
 
 For each robot (the bundled mecanum and caster robots, tiago_pro, tiago_dual,
 TIAGo with its hand locked, z1 and Panda on the omni platform) prints: the
