@@ -16,11 +16,12 @@ and its Jacobians (∂x⁺/∂x, ∂x⁺/∂τ by the chain rule through every s
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
 
-from ..exceptions import InvalidArgumentError
+from ..exceptions import InvalidArgumentError, SingularConfigurationError
 from ._crocoddyl import require_crocoddyl
 from .costs import CostEvaluation, CostTerm, effort_limits
 
@@ -165,14 +166,21 @@ class IntegratedReducedModel(crocoddyl.ActionModelAbstract):
             return
         u = np.asarray(u, dtype=float)
         h = self.dt
-        if self.integrator == "euler":
-            data.xnext = x + h * self._f(x, u)
-        else:
-            k1 = self._f(x, u)
-            k2 = self._f(x + 0.5 * h * k1, u)
-            k3 = self._f(x + 0.5 * h * k2, u)
-            k4 = self._f(x + h * k3, u)
-            data.xnext = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        try:
+            if self.integrator == "euler":
+                data.xnext = x + h * self._f(x, u)
+            else:
+                k1 = self._f(x, u)
+                k2 = self._f(x + 0.5 * h * k1, u)
+                k3 = self._f(x + 0.5 * h * k2, u)
+                k4 = self._f(x + h * k3, u)
+                data.xnext = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        except SingularConfigurationError:
+            # a trial step of the line search left the valid states (NaN/inf): Crocoddyl rejects
+            # a NaN cost and shortens the step
+            data.xnext = np.full(x.shape, np.nan)
+            data.cost = math.nan
+            return
         data.cost = h * _costs_value(self.differential.costs, q, v, u)
 
     def calcDiff(self, data, x, u=None):
