@@ -25,6 +25,12 @@ def test_mpc_experiment(mpc_run):
     for name in metrics["figures"]:
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert set(metrics["5.2"]) == {"line", "circle"}
+    # 5.1 (quick: 3.5 s, into task 2 with the 10 N force): millimetre tracking once started
+    r51 = metrics["5.1"]
+    assert {"task1", "task2", "mpc"} <= set(r51)
+    assert r51["task1"]["ee_rms_after_settle_m"] < 2e-3
+    assert r51["task2"]["ee_rms_m"] < 5e-3
+    assert r51["mpc"]["slip_max_m_per_s"] < 1e-8
     assert set(metrics["5.3"]) == {"line", "circle", "platform_line"}
     t_final = metrics["settings"]["t_final_used_s"]
     for name, runs in metrics["5.3"].items():
@@ -46,3 +52,24 @@ def test_mpc_experiment(mpc_run):
         c = next(v for k, v in by_name.items() if k.startswith(f"5.2 {name}:"))
         ratio = runs["mpc"]["ee_rms_m"] / runs["sliding_mode"]["ee_rms_m"]
         assert c["ee_rms_ratio_mpc_over_sm"] == pytest.approx(ratio)
+
+
+def test_force_input_is_the_gradient_of_the_force_potential():
+    """τ_f = S⁻¹ Fᵀ J_pᵀ f against central differences of f·p(q) (J_pᵀ f = ∇_q (f·p))."""
+    import mm_dyn
+    from mm_dyn.experiments.mpc import force_input
+
+    robot = mm_dyn.load("planar_2dof")
+    rng = np.random.default_rng(2)
+    f = np.array([0.0, 10.0, 0.0])
+    for _ in range(3):
+        q = robot.random_configuration(rng)
+        grad = np.array(
+            [
+                (f @ robot.end_effector_position(q + 1e-6 * e) - f @ robot.end_effector_position(q - 1e-6 * e)) / 2e-6
+                for e in np.eye(robot.n)
+            ]
+        )
+        F = robot.F(q)
+        S = F[robot.input_indices].T
+        np.testing.assert_allclose(S @ force_input(robot, q, f), F.T @ grad, atol=1e-7)

@@ -73,6 +73,29 @@ def test_differential_calc_diff_against_crocoddyl_numdiff(name, variant):
             assert _rel(getattr(data, key), getattr(ndata, key)) < 1e-4, key
 
 
+def test_input_offset_enters_the_dynamics_only():
+    """x' = f(x, τ + τ_b): xout and Fx move with τ_b, the cost does not; calcDiff still matches NumDiff."""
+    robot = make_robot("omni_3dof")
+    model = differential_action_model(robot, _all_costs(robot))
+    data = model.createData()
+    rng = np.random.default_rng(4)
+    x, u = _state(robot, rng)
+    tau_b = rng.normal(size=robot.nu)
+    model.calc(data, x, u)
+    cost0 = data.cost
+    model.input_offset = tau_b
+    model.calc(data, x, u)
+    model.calcDiff(data, x, u)
+    q, v = x[: robot.n], x[robot.n :]
+    np.testing.assert_allclose(data.xout, robot.forward_dynamics(q, v, u + tau_b), rtol=1e-12)
+    assert data.cost == cost0
+    numdiff = crocoddyl.DifferentialActionModelNumDiff(model)
+    ndata = numdiff.createData()
+    numdiff.calc(ndata, x, u)
+    numdiff.calcDiff(ndata, x, u)
+    assert _rel(data.Fx, ndata.Fx) < 1e-4 and _rel(data.Fu, ndata.Fu) < 1e-4
+
+
 @pytest.mark.parametrize("integrator", ["euler", "rk4"])
 def test_integrated_calc_diff_against_crocoddyl_numdiff(integrator):
     robot = make_robot("omni_3dof")

@@ -11,7 +11,10 @@ paper's controllers on the same runs:
 - Section 5.3: ``planar_2dof`` with its full model, the three tasks of
   :mod:`mm_dyn.experiments.two_step`; MPC tracks the desired end-effector path (and,
   for the platform task, the set point's path) against the two-step controller on
-  the full model.
+  the full model;
+- Section 5.1 at torque level: the Eq. (53) double task of
+  :mod:`mm_dyn.experiments.planning` (end-effector lines, 10 N on the end effector in
+  task 2) tracked by MPC from rest, a dynamic counterpart of the kinematic planner.
 
 Metrics as in the other control experiments (:mod:`mm_dyn.experiments._report`), plus
 the wall time of each MPC solve (one per sampling period, on the calling core) and
@@ -31,6 +34,7 @@ from controllers import SlidingModeController, TwoStepController
 from ..optimal_control import FramePositionCost, MPCController, StateCost, TorqueRegularization, VelocityRegularization
 from ..robot import load
 from ..simulation import simulate
+from . import planning as plan_exp
 from . import sliding_mode as sm_exp
 from . import two_step as ts_exp
 from ._report import format_table, pyplot, rms, torque_metrics, vmax, write_metrics
@@ -44,6 +48,20 @@ SETTINGS: dict = {
         "iterations_per_period": 1,
         "first_solve_iterations": 50,
         "torque_bounds": "URDF effort limits (box-FDDP)",
+    },
+    "5.1": {
+        "horizon_s": 1.0,
+        "nodes": 50,
+        "dt_s": 4e-3,
+        "ee_weight": 1e4,
+        "velocity_weight": 1e-3,
+        "torque_weight": 1e-3,
+        "settle_s": 0.5,
+        "t_final_quick_s": 3.5,
+        "start": "at rest in the planning experiment's q0 (the path starts at 1 m/s: a start-up transient)",
+        "force": "10 N along world y on the end effector in task 2, applied as its exact input-space "
+        "equivalent S^-1 F^T J_p^T f; the MPC model knows it (disturbance offset per node time) and "
+        "regularises the torque about the one that balances it",
     },
     "5.2": {
         "horizon_s": 0.5,
@@ -232,6 +250,104 @@ def _section_53(t_final: float) -> tuple[dict, dict]:
     return out, trajs
 
 
+def force_input(robot, q: np.ndarray, force: np.ndarray) -> np.ndarray:
+    """τ_f = S⁻¹ Fᵀ J_pᵀ f: the inputs whose effect on v' equals a world force f [N] on the end effector.
+
+    With the force, K v' = S τ + Fᵀ J_pᵀ f + C = S (τ + τ_f) + C, exact where S is invertible
+    (planar_2dof: S = I).
+    """
+    J = robot.position_jacobian(q)
+    F = robot.F(q)
+    S = F[robot.input_indices].T
+    return np.linalg.solve(S, F.T @ (J.T @ force))
+
+
+def _section_51(t_end: float | None) -> tuple[dict, dict]:
+    """The 5.1 double task at torque level: end-effector lines, 10 N on the end effector in task 2."""
+    s = SETTINGS["5.1"]
+    ps = plan_exp.SETTINGS
+    robot = load(ps["robot"])
+    a, b = ps["task1"], ps["task2"]
+    t_switch = b["t0_s"]
+    t_end = b["tf_s"] if t_end is None else t_end
+    force = np.asarray(ps["force_N"], dtype=float)
+    p1, v1 = np.asarray(a["start_m"]), np.asarray(a["velocity_m_per_s"])
+    p2, v2 = np.asarray(b["start_m"]), np.asarray(b["velocity_m_per_s"])
+
+    def desired(t):
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        out = np.where((t < t_switch)[:, None], p1 + np.outer(t - a["t0_s"], v1), p2 + np.outer(t - t_switch, v2))
+        return out
+
+    h = s["horizon_s"] / s["nodes"]
+    ee = _Table(desired, b["tf_s"] + s["horizon_s"] + 1.0, h)
+    cache: dict = {}
+
+    def tau_f(t, q, v):
+        if t < t_switch - 1e-9:
+            return np.zeros(robot.nu)
+        key = q.tobytes()
+        if cache.get("key") != key:
+            cache["key"], cache["value"] = key, force_input(robot, q, force)
+        return cache["value"]
+
+    def balancing(t):  # regularise τ about the torque that balances the force (at the measured q)
+        return -cache["value"] if t >= t_switch - 1e-9 and "value" in cache else np.zeros(robot.nu)
+
+    def costs(running=True):
+        c = [FramePositionCost(ee, s["ee_weight"], axes="xy")]
+        if running:
+            c += [TorqueRegularization(s["torque_weight"], balancing), VelocityRegularization(s["velocity_weight"])]
+        return c
+
+    ctrl = MPCController(
+        robot,
+        costs,
+        lambda: costs(running=False),
+        horizon=s["horizon_s"],
+        nodes=s["nodes"],
+        iterations=SETTINGS["mpc"]["iterations_per_period"],
+        first_iterations=SETTINGS["mpc"]["first_solve_iterations"],
+        disturbance=tau_f,
+    )
+
+    def plant_input(t, q, v):  # the controller's torque plus the force's input-space equivalent
+        tau = ctrl(t, q, v)
+        return tau + force_input(robot, q, force) if t >= t_switch else tau
+
+    q0 = plan_exp.initial_configuration(robot)
+    traj = simulate(robot, plant_input, q0, np.zeros(robot.nv), t_end, s["dt_s"])
+    tau_ctrl = traj.tau - np.array(
+        [
+            force_input(robot, q, force) if t >= t_switch else np.zeros(robot.nu)
+            for t, q in zip(traj.t, traj.q, strict=True)
+        ]
+    )
+    err = np.linalg.norm(traj.ee_position[:, :2] - desired(traj.t), axis=1)
+    settle = traj.t >= s["settle_s"]
+    out = {}
+    for name, sel in (("task1", traj.t < t_switch), ("task2", traj.t >= t_switch)):
+        if not sel.any():
+            continue
+        m = {
+            "ee_rms_m": rms(err[sel]),
+            "ee_max_m": vmax(err[sel]),
+            "ee_rms_after_settle_m": rms(err[sel & settle]) if (sel & settle).any() else None,
+            "half_tau_norm_sq_mean_Nm2": float(np.mean(0.5 * np.sum(tau_ctrl[sel] ** 2, axis=1))),
+            **torque_metrics(tau_ctrl[sel], robot.input_names),
+        }
+        out[name] = m
+    whole = {
+        "ee_rms_m": rms(err),
+        "ee_max_m": vmax(err),
+        **torque_metrics(tau_ctrl, robot.input_names),
+        "slip_max_m_per_s": _slip(traj),
+        "wall_time_s": traj.wall_time,
+        **_mpc_metrics(ctrl),
+    }
+    return {"mpc": whole, **out}, {("double_task", "mpc"): (traj, err)}
+
+
 def _figure(title: str, trajs: dict, names: list[str], path: Path, labels: dict) -> Path:
     plt = pyplot()
     fig, ax = plt.subplots(2, len(names), figsize=(4.5 * len(names), 7), squeeze=False)
@@ -269,12 +385,14 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
     out_dir.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
     t_final = SETTINGS["t_final_quick_s"] if quick else SETTINGS["t_final_s"]
+    r51, tr51 = _section_51(SETTINGS["5.1"]["t_final_quick_s"] if quick else None)
     r52, tr52 = _section_52(t_final)
     r53, tr53 = _section_53(t_final)
     figures = [
         _figure("5.2", tr52, list(r52), out_dir / "mpc_5_2.png", {"mpc": "MPC", "sliding_mode": "sliding mode"}).name,
         _figure("5.3", tr53, list(r53), out_dir / "mpc_5_3.png", {"mpc": "MPC", "two_step": "two-step (full)"}).name,
     ]
+    figures.append(_figure("5.1", tr51, ["double_task"], out_dir / "mpc_5_1.png", {"mpc": "MPC"}).name)
     claims = []
     for name, runs in r52.items():
         mpc, smc = runs["mpc"], runs["sliding_mode"]
@@ -308,6 +426,7 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
         }
     )
     slip = max(m["slip_max_m_per_s"] for r in (r52, r53) for runs in r.values() for m in runs.values())
+    slip = max(slip, r51["mpc"]["slip_max_m_per_s"])
     claims.append({"claim": "wheels slip-free on every run (1e-8 m/s)", "slip_max_m_per_s": slip, "pass": slip < 1e-8})
     settings = dict(SETTINGS)
     settings["t_final_used_s"] = t_final
@@ -316,6 +435,7 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
         "section": "beyond the paper (5.2 and 5.3 set-ups)",
         "quick": quick,
         "settings": settings,
+        "5.1": r51,
         "5.2": r52,
         "5.3": r53,
         "claims": claims,
@@ -355,6 +475,26 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
             ],
             rows,
             f"MPC beside sliding mode (5.2) and two-step (5.3), {t_final:g} s runs",
+        )
+    )
+    rows51 = [
+        [
+            k,
+            m["ee_rms_m"],
+            m["ee_max_m"],
+            m.get("ee_rms_after_settle_m") or float("nan"),
+            m["tau_peak_Nm"],
+            m["tau_rms_Nm"],
+        ]
+        for k, m in r51.items()
+        if k != "mpc"
+    ]
+    print()
+    print(
+        format_table(
+            ["task", "ee RMS [m]", "ee max [m]", "ee RMS after 0.5 s [m]", "tau peak [N·m]", "tau RMS [N·m]"],
+            rows51,
+            "5.1 double task at torque level (MPC; 10 N on the end effector in task 2)",
         )
     )
     print()

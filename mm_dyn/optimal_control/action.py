@@ -63,6 +63,9 @@ class ReducedDynamicsModel(crocoddyl.DifferentialActionModelAbstract):
         crocoddyl.DifferentialActionModelAbstract.__init__(self, reduced_state(robot), robot.nu, 1)
         self.robot = robot
         self.variant = robot._check_variant(model)
+        #: τ_b ∈ R^{nu} added to the controls in the dynamics, v' = f(q, v, τ + τ_b) (a known
+        #: disturbance: an external force's input-space equivalent); costs and bounds see τ alone.
+        self.input_offset = None
         robot._basis_parts()  # raises for robots whose F the derivatives do not cover
         self.costs = list(costs)
         for c in self.costs:
@@ -84,7 +87,7 @@ class ReducedDynamicsModel(crocoddyl.DifferentialActionModelAbstract):
             data.cost = _costs_value(self.costs, q, v, None)
             return
         r = self.robot
-        data.xout = r.forward_dynamics(q, v, u, model=self.variant)
+        data.xout = r.forward_dynamics(q, v, self._u_dyn(u), model=self.variant)
         data.cost = _costs_value(self.costs, q, v, u)
 
     def calcDiff(self, data, x, u=None):
@@ -94,10 +97,14 @@ class ReducedDynamicsModel(crocoddyl.DifferentialActionModelAbstract):
         data.Lx, data.Lxx = Lx, Lxx
         if u is None:
             return
-        d = self.robot._fd_derivatives(q, v, np.asarray(u, dtype=float), self.variant)
+        d = self.robot._fd_derivatives(q, v, self._u_dyn(u), self.variant)
         data.Fx = np.hstack([d.dvdot_dq, d.dvdot_dv])
         data.Fu = d.dvdot_dtau
         data.Lu, data.Luu, data.Lxu = Lu, Luu, Lxu
+
+    def _u_dyn(self, u) -> np.ndarray:
+        u = np.asarray(u, dtype=float)
+        return u if self.input_offset is None else u + self.input_offset
 
     def createData(self):
         return crocoddyl.DifferentialActionDataAbstract(self)
@@ -130,6 +137,7 @@ class IntegratedReducedModel(crocoddyl.ActionModelAbstract):
     def _f(self, x, u):
         r = self.robot
         q, v = x[: r.n], x[r.n :]
+        u = self.differential._u_dyn(u)
         qdot, vdot = r._qdot_vdot(q, v, u) if self.differential.variant == "full" else self._qdot_vdot(q, v, u)
         return np.concatenate([qdot, vdot])
 
@@ -141,6 +149,7 @@ class IntegratedReducedModel(crocoddyl.ActionModelAbstract):
         r = self.robot
         n = r.n
         q, v = x[:n], x[n:]
+        u = self.differential._u_dyn(u)
         variant = self.differential.variant
         if variant == "full":
             d, qdot, F, dFv = r._fd_derivatives_full(q, v, u)

@@ -83,6 +83,9 @@ class MPCController(Controller):
         iterations: FDDP iterations per sampling instant.
         first_iterations: FDDP iterations of the first (cold) solve.
         torque_bounds: Bound τ by the URDF effort limits.
+        disturbance: Optional ``(t_k, q, v) -> τ_b`` evaluated at each sampling instant for every
+            node time t_k with the measured (q, v): a known input-space disturbance in the model,
+            x' = f(x, τ + τ_b(t_k)) (see :meth:`TrajectoryOptimizer.set_input_offset`).
 
     Attributes:
         solve_times: Wall time of each sampling instant's solve, including the warm start
@@ -108,8 +111,12 @@ class MPCController(Controller):
         iterations: int = 1,
         first_iterations: int = 50,
         torque_bounds: bool = True,
+        disturbance=None,
     ) -> None:
         super().__init__(robot, model)
+        if disturbance is not None and not callable(disturbance):
+            raise InvalidArgumentError("disturbance", disturbance, "a callable (t, q, v) -> tau_b or None")
+        self.disturbance = disturbance
         self.optimizer = TrajectoryOptimizer(
             robot,
             running_costs,
@@ -166,6 +173,10 @@ class MPCController(Controller):
             start, cpu = time.perf_counter(), time.thread_time()
             xs, us = self._warm_start(t)
             cold = xs is None
+            if self.disturbance is not None:
+                opt = self.optimizer
+                times = t + opt.dt * np.arange(opt.nodes + 1)
+                self.optimizer.set_input_offset(np.array([self.disturbance(tk, q, v) for tk in times]))
             res = self.optimizer.solve(
                 q,
                 v,

@@ -128,6 +128,30 @@ class TrajectoryOptimizer:
             for c in m.differential.costs:
                 c.set_time(self.t0 + k * self.dt)
 
+    def set_input_offset(self, tau_b: np.ndarray | None) -> None:
+        """Add τ_b ∈ R^{nu} (or one row per node, shape (N+1, nu)) to the controls in the dynamics (None: none).
+
+        The model becomes x' = f(x, τ + τ_b): a known disturbance held over the horizon, for
+        example the input-space equivalent S⁻¹ Fᵀ Jᵀ f of an external force f. Costs and the
+        torque bounds still apply to τ.
+        """
+        models = [*self.running_models, self.terminal_model]
+        if tau_b is None:
+            for m in models:
+                m.differential.input_offset = None
+            return
+        arr = np.asarray(tau_b, dtype=float)
+        if arr.ndim == 2:
+            if arr.shape != (len(models), self.robot.nu) or not np.isfinite(arr).all():
+                raise InvalidArgumentError(
+                    "tau_b", arr.shape, f"finite offsets of shape ({len(models)}, {self.robot.nu})"
+                )
+            rows = list(arr)
+        else:
+            rows = [self.robot._check_tau(arr)] * len(models)
+        for m, row in zip(models, rows, strict=True):
+            m.differential.input_offset = row
+
     def initial_guess(self, q0: np.ndarray, v0: np.ndarray) -> tuple[list[np.ndarray], list[np.ndarray]]:
         """The state held at x0 and τ holding the robot at rest there (S τ = -C(q0, 0)), clipped to the bounds."""
         r = self.robot
