@@ -124,6 +124,7 @@ def _sym(M: np.ndarray) -> np.ndarray:
 
 
 _TRIL: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+_F64 = np.dtype(np.float64)
 
 
 class DerivativesMixin:
@@ -227,12 +228,31 @@ class DerivativesMixin:
         Raises:
             DerivativesNotAvailableError: F(q) depends on more than the heading.
         """
-        q = self._check_q(q)
-        v = self._check_v(v)
-        tau = self._check_tau(tau)
+        nd = np.ndarray
+        fast = (
+            q.__class__ is nd
+            and v.__class__ is nd
+            and tau.__class__ is nd
+            and q.dtype is _F64
+            and v.dtype is _F64
+            and tau.dtype is _F64
+            and q.shape == (self.n,)
+            and v.shape == (self.nv,)
+            and tau.shape == (self.nu,)
+        )
+        if not fast:
+            q = self._check_q(q)
+            v = self._check_v(v)
+            tau = self._check_tau(tau)
         variant = self._check_variant(model)
         self._basis_parts()
-        return self._fd_derivatives(q, v, tau, variant)
+        out = self._fd_derivatives(q, v, tau, variant)
+        if fast and not math.isfinite(out.vdot @ out.vdot + out.dvdot_dq.sum() + out.dvdot_dv.sum()):
+            # NaN/inf in an input reach the result: name the argument that carried them
+            self._check_q(q)
+            self._check_v(v)
+            self._check_tau(tau)
+        return out
 
     def _fd_derivatives(self, q, v, tau, variant) -> ForwardDynamicsDerivatives:
         if variant == "full":
