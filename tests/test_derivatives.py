@@ -109,6 +109,10 @@ def test_bad_input_and_unsupported_basis(monkeypatch):
         robot.forward_dynamics_derivatives(q[:-1], v, tau)
     with pytest.raises(mm_dyn.NonFiniteError):
         robot.linearize(q, np.full(robot.nv, np.nan), tau)
+    with pytest.raises(mm_dyn.NonFiniteError, match="tau"):
+        robot.forward_dynamics_derivatives(q, v, np.array([0.0, 0.0, np.inf, 0.0]))
+    with pytest.raises(mm_dyn.NonFiniteError, match="vdot"):
+        robot.inverse_dynamics_derivatives(q, v, np.full(robot.nv, np.nan))
     with pytest.raises(mm_dyn.ModelVariantError):
         robot.forward_dynamics_derivatives(q, v, tau, model="rigid")
     # a robot whose wheel kind makes F depend on more than phi is refused, not answered wrongly
