@@ -26,7 +26,7 @@ from mm_dyn.optimal_control import (  # noqa: E402
     differential_action_model,
     integrated_action_model,
 )
-from mm_dyn.optimal_control.mpc import _SampleAndHold  # noqa: E402
+from mm_dyn.optimal_control.replay import _SampleAndHold  # noqa: E402
 
 from .conftest import make_robot  # noqa: E402
 

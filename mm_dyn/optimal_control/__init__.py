@@ -42,8 +42,9 @@ from .costs import (  # noqa: E402
     effort_limits,
     velocity_limits,
 )
-from .mpc import MPCController, ReplayController  # noqa: E402
+from .mpc import MPCController  # noqa: E402
 from .optimizer import OptimizationResult, TrajectoryOptimizer  # noqa: E402
+from .replay import ReplayController  # noqa: E402
 
 __all__ = [
     "INTEGRATORS",
