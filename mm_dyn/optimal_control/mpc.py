@@ -1,11 +1,9 @@
 """Model-predictive control through the reduced dynamics, a controller for :func:`mm_dyn.simulate`.
 
-Both are sampled-data controllers: τ is computed at the sampling instants t_j = j·P
-from the plant state there and held constant (zero-order hold) until t_{j+1}, as
-the optimiser assumed. :func:`mm_dyn.simulate` calls a controller at every
-Runge-Kutta stage; a call at a sampling instant that ends an integration step (the
-last stage, whose state is a prediction) still returns the held τ, and the next
-call at the same instant (the next step's first stage, the actual state) samples.
+A sampled-data controller: τ is computed at the sampling instants t_j = j·P from the
+plant state there and held (zero-order hold) until t_{j+1}; see
+:mod:`mm_dyn.optimal_control.replay` for how the Runge-Kutta stages of
+:func:`mm_dyn.simulate` are told apart.
 """
 
 from __future__ import annotations
