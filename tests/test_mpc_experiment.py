@@ -7,8 +7,6 @@ import json
 import numpy as np
 import pytest
 
-pytest.importorskip("crocoddyl")  # in the test extra; the skip only guards a bare install
-
 from mm_dyn import experiments  # noqa: E402
 
 

@@ -4,13 +4,11 @@ from __future__ import annotations
 
 import sys
 
+import crocoddyl  # in the test extra
 import numpy as np
 import pytest
 
 import mm_dyn
-
-crocoddyl = pytest.importorskip("crocoddyl")  # in the test extra; the skip only guards a bare install
-
 from mm_dyn.optimal_control import (  # noqa: E402
     FramePlacementCost,
     FramePositionCost,
