@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from mm_dyn import experiments  # noqa: E402
+from mm_dyn import experiments
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import mm_dyn
-from mm_dyn.optimal_control import (  # noqa: E402
+from mm_dyn.optimal_control import (
     FramePlacementCost,
     FramePositionCost,
     JointPositionLimits,
@@ -24,9 +24,9 @@ from mm_dyn.optimal_control import (  # noqa: E402
     differential_action_model,
     integrated_action_model,
 )
-from mm_dyn.optimal_control.replay import _SampleAndHold  # noqa: E402
+from mm_dyn.optimal_control.replay import _SampleAndHold
 
-from .conftest import make_robot  # noqa: E402
+from .conftest import make_robot
 
 
 def _all_costs(robot):
