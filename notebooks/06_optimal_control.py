@@ -25,7 +25,7 @@
 #    away under the URDF's torque bounds (Crocoddyl's box-FDDP), and replays it open loop;
 # 3. closes the loop with model-predictive control along a circle.
 #
-# Crocoddyl is an optional dependency: `pip install "mm-dyn[ocp]"`.
+# Crocoddyl comes with mm-dyn (`pip install crocoddyl` if it is missing).
 
 # %%
 import matplotlib.pyplot as plt

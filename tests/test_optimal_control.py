@@ -4,14 +4,12 @@ from __future__ import annotations
 
 import sys
 
+import crocoddyl  # in the test extra
 import numpy as np
 import pytest
 
 import mm_dyn
-
-crocoddyl = pytest.importorskip("crocoddyl")  # in the test extra; the skip only guards a bare install
-
-from mm_dyn.optimal_control import (  # noqa: E402
+from mm_dyn.optimal_control import (
     FramePlacementCost,
     FramePositionCost,
     JointPositionLimits,
@@ -26,9 +24,9 @@ from mm_dyn.optimal_control import (  # noqa: E402
     differential_action_model,
     integrated_action_model,
 )
-from mm_dyn.optimal_control.mpc import _SampleAndHold  # noqa: E402
+from mm_dyn.optimal_control.replay import _SampleAndHold
 
-from .conftest import make_robot  # noqa: E402
+from .conftest import make_robot
 
 
 def _all_costs(robot):
@@ -71,6 +69,29 @@ def test_differential_calc_diff_against_crocoddyl_numdiff(name, variant):
         assert data.cost == pytest.approx(ndata.cost, rel=1e-12)
         for key in ("Fx", "Fu", "Lx", "Lu"):
             assert _rel(getattr(data, key), getattr(ndata, key)) < 1e-4, key
+
+
+def test_input_offset_enters_the_dynamics_only():
+    """x' = f(x, τ + τ_b): xout and Fx move with τ_b, the cost does not; calcDiff still matches NumDiff."""
+    robot = make_robot("omni_3dof")
+    model = differential_action_model(robot, _all_costs(robot))
+    data = model.createData()
+    rng = np.random.default_rng(4)
+    x, u = _state(robot, rng)
+    tau_b = rng.normal(size=robot.nu)
+    model.calc(data, x, u)
+    cost0 = data.cost
+    model.input_offset = tau_b
+    model.calc(data, x, u)
+    model.calcDiff(data, x, u)
+    q, v = x[: robot.n], x[robot.n :]
+    np.testing.assert_allclose(data.xout, robot.forward_dynamics(q, v, u + tau_b), rtol=1e-12)
+    assert data.cost == cost0
+    numdiff = crocoddyl.DifferentialActionModelNumDiff(model)
+    ndata = numdiff.createData()
+    numdiff.calc(ndata, x, u)
+    numdiff.calcDiff(ndata, x, u)
+    assert _rel(data.Fx, ndata.Fx) < 1e-4 and _rel(data.Fu, ndata.Fu) < 1e-4
 
 
 @pytest.mark.parametrize("integrator", ["euler", "rk4"])

@@ -1,6 +1,6 @@
 """Trajectory optimisation and model-predictive control through the reduced dynamics, on Crocoddyl.
 
-Requires Crocoddyl (``pip install "mm-dyn[ocp]"``); importing this package without it
+Requires Crocoddyl (a dependency of mm-dyn; ``pip install crocoddyl``); importing this package without it
 raises :class:`CrocoddylUnavailableError` with the install command. ::
 
     import numpy as np
@@ -42,8 +42,9 @@ from .costs import (  # noqa: E402
     effort_limits,
     velocity_limits,
 )
-from .mpc import MPCController, ReplayController  # noqa: E402
+from .mpc import MPCController  # noqa: E402
 from .optimizer import OptimizationResult, TrajectoryOptimizer  # noqa: E402
+from .replay import ReplayController  # noqa: E402
 
 __all__ = [
     "INTEGRATORS",

@@ -6,7 +6,7 @@ from ..exceptions import MmDynError
 
 
 class CrocoddylUnavailableError(MmDynError, ModuleNotFoundError):
-    """Crocoddyl is not installed (``pip install "mm-dyn[ocp]"`` or ``pip install crocoddyl``)."""
+    """Crocoddyl is not installed (``pip install crocoddyl``, a dependency of mm-dyn)."""
 
 
 def require_crocoddyl():
@@ -14,7 +14,5 @@ def require_crocoddyl():
     try:
         import crocoddyl
     except ImportError as exc:
-        raise CrocoddylUnavailableError(
-            'mm_dyn.optimal_control needs Crocoddyl >= 3.2: pip install "mm-dyn[ocp]" (or pip install crocoddyl)'
-        ) from exc
+        raise CrocoddylUnavailableError("mm_dyn.optimal_control needs Crocoddyl >= 3.2: pip install crocoddyl") from exc
     return crocoddyl

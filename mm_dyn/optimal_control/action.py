@@ -16,11 +16,12 @@ and its Jacobians (∂x⁺/∂x, ∂x⁺/∂τ by the chain rule through every s
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
 
-from ..exceptions import InvalidArgumentError
+from ..exceptions import InvalidArgumentError, SingularConfigurationError
 from ._crocoddyl import require_crocoddyl
 from .costs import CostEvaluation, CostTerm, effort_limits
 
@@ -62,6 +63,9 @@ class ReducedDynamicsModel(crocoddyl.DifferentialActionModelAbstract):
         crocoddyl.DifferentialActionModelAbstract.__init__(self, reduced_state(robot), robot.nu, 1)
         self.robot = robot
         self.variant = robot._check_variant(model)
+        #: τ_b ∈ R^{nu} added to the controls in the dynamics, v' = f(q, v, τ + τ_b) (a known
+        #: disturbance: an external force's input-space equivalent); costs and bounds see τ alone.
+        self.input_offset = None
         robot._basis_parts()  # raises for robots whose F the derivatives do not cover
         self.costs = list(costs)
         for c in self.costs:
@@ -83,7 +87,7 @@ class ReducedDynamicsModel(crocoddyl.DifferentialActionModelAbstract):
             data.cost = _costs_value(self.costs, q, v, None)
             return
         r = self.robot
-        data.xout = r.forward_dynamics(q, v, u, model=self.variant)
+        data.xout = r.forward_dynamics(q, v, self._u_dyn(u), model=self.variant)
         data.cost = _costs_value(self.costs, q, v, u)
 
     def calcDiff(self, data, x, u=None):
@@ -93,10 +97,14 @@ class ReducedDynamicsModel(crocoddyl.DifferentialActionModelAbstract):
         data.Lx, data.Lxx = Lx, Lxx
         if u is None:
             return
-        d = self.robot._fd_derivatives(q, v, np.asarray(u, dtype=float), self.variant)
+        d = self.robot._fd_derivatives(q, v, self._u_dyn(u), self.variant)
         data.Fx = np.hstack([d.dvdot_dq, d.dvdot_dv])
         data.Fu = d.dvdot_dtau
         data.Lu, data.Luu, data.Lxu = Lu, Luu, Lxu
+
+    def _u_dyn(self, u) -> np.ndarray:
+        u = np.asarray(u, dtype=float)
+        return u if self.input_offset is None else u + self.input_offset
 
     def createData(self):
         return crocoddyl.DifferentialActionDataAbstract(self)
@@ -129,6 +137,7 @@ class IntegratedReducedModel(crocoddyl.ActionModelAbstract):
     def _f(self, x, u):
         r = self.robot
         q, v = x[: r.n], x[r.n :]
+        u = self.differential._u_dyn(u)
         qdot, vdot = r._qdot_vdot(q, v, u) if self.differential.variant == "full" else self._qdot_vdot(q, v, u)
         return np.concatenate([qdot, vdot])
 
@@ -140,6 +149,7 @@ class IntegratedReducedModel(crocoddyl.ActionModelAbstract):
         r = self.robot
         n = r.n
         q, v = x[:n], x[n:]
+        u = self.differential._u_dyn(u)
         variant = self.differential.variant
         if variant == "full":
             d, qdot, F, dFv = r._fd_derivatives_full(q, v, u)
@@ -165,14 +175,21 @@ class IntegratedReducedModel(crocoddyl.ActionModelAbstract):
             return
         u = np.asarray(u, dtype=float)
         h = self.dt
-        if self.integrator == "euler":
-            data.xnext = x + h * self._f(x, u)
-        else:
-            k1 = self._f(x, u)
-            k2 = self._f(x + 0.5 * h * k1, u)
-            k3 = self._f(x + 0.5 * h * k2, u)
-            k4 = self._f(x + h * k3, u)
-            data.xnext = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        try:
+            if self.integrator == "euler":
+                data.xnext = x + h * self._f(x, u)
+            else:
+                k1 = self._f(x, u)
+                k2 = self._f(x + 0.5 * h * k1, u)
+                k3 = self._f(x + 0.5 * h * k2, u)
+                k4 = self._f(x + h * k3, u)
+                data.xnext = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        except SingularConfigurationError:
+            # a trial step of the line search left the valid states (NaN/inf): Crocoddyl rejects
+            # a NaN cost and shortens the step
+            data.xnext = np.full(x.shape, np.nan)
+            data.cost = math.nan
+            return
         data.cost = h * _costs_value(self.differential.costs, q, v, u)
 
     def calcDiff(self, data, x, u=None):

@@ -1,16 +1,13 @@
-"""Model-predictive control and open-loop replay of optimised torques, as controllers for :func:`mm_dyn.simulate`.
+"""Model-predictive control through the reduced dynamics, a controller for :func:`mm_dyn.simulate`.
 
-Both are sampled-data controllers: τ is computed at the sampling instants t_j = j·P
-from the plant state there and held constant (zero-order hold) until t_{j+1}, as
-the optimiser assumed. :func:`mm_dyn.simulate` calls a controller at every
-Runge-Kutta stage; a call at a sampling instant that ends an integration step (the
-last stage, whose state is a prediction) still returns the held τ, and the next
-call at the same instant (the next step's first stage, the actual state) samples.
+A sampled-data controller: τ is computed at the sampling instants t_j = j·P from the
+plant state there and held (zero-order hold) until t_{j+1}; see
+:mod:`mm_dyn.optimal_control.replay` for how the Runge-Kutta stages of
+:func:`mm_dyn.simulate` are told apart.
 """
 
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
@@ -20,47 +17,7 @@ from controllers.base import Controller, as_state
 from .._validation import as_positive
 from ..exceptions import InvalidArgumentError
 from .optimizer import TrajectoryOptimizer
-
-
-class _SampleAndHold:
-    """Decides, call by call, whether a controller samples a new τ (see the module docstring)."""
-
-    def __init__(self, period: float) -> None:
-        self.period = float(period)
-        self.index = -1
-        self.last_t = -math.inf
-
-    def new_sample(self, t: float) -> bool:
-        j = math.floor(t / self.period + 1e-9)
-        at_instant = abs(t - j * self.period) <= 1e-9 * max(1.0, self.period)
-        last, self.last_t = self.last_t, t
-        if j <= self.index:
-            return False
-        if at_instant and t > last + 1e-12 and self.index >= 0 and j == self.index + 1:
-            return False  # last stage of the step ending at t_j: hold, sample on the next call
-        self.index = j
-        return True
-
-
-class ReplayController:
-    """τ(t) = τ_k for t ∈ [t_k, t_{k+1}): an optimised control sequence replayed open loop.
-
-    Args:
-        result: An :class:`~mm_dyn.optimal_control.OptimizationResult` (or any object with
-            ``us`` of shape (N, nu) and ``trajectory.t``).
-    """
-
-    def __init__(self, result) -> None:
-        self.us = np.asarray(result.us, dtype=float)
-        t = np.asarray(result.trajectory.t, dtype=float)
-        self.t0 = float(t[0])
-        self._hold = _SampleAndHold(float(t[1] - t[0]))
-        self._u = self.us[0]
-
-    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        if self._hold.new_sample(t - self.t0):
-            self._u = self.us[min(max(self._hold.index, 0), len(self.us) - 1)]
-        return self._u
+from .replay import _SampleAndHold
 
 
 class MPCController(Controller):
@@ -83,6 +40,9 @@ class MPCController(Controller):
         iterations: FDDP iterations per sampling instant.
         first_iterations: FDDP iterations of the first (cold) solve.
         torque_bounds: Bound τ by the URDF effort limits.
+        disturbance: Optional ``(t_k, q, v) -> τ_b`` evaluated at each sampling instant for every
+            node time t_k with the measured (q, v): a known input-space disturbance in the model,
+            x' = f(x, τ + τ_b(t_k)) (see :meth:`TrajectoryOptimizer.set_input_offset`).
 
     Attributes:
         solve_times: Wall time of each sampling instant's solve, including the warm start
@@ -108,8 +68,12 @@ class MPCController(Controller):
         iterations: int = 1,
         first_iterations: int = 50,
         torque_bounds: bool = True,
+        disturbance=None,
     ) -> None:
         super().__init__(robot, model)
+        if disturbance is not None and not callable(disturbance):
+            raise InvalidArgumentError("disturbance", disturbance, "a callable (t, q, v) -> tau_b or None")
+        self.disturbance = disturbance
         self.optimizer = TrajectoryOptimizer(
             robot,
             running_costs,
@@ -166,6 +130,10 @@ class MPCController(Controller):
             start, cpu = time.perf_counter(), time.thread_time()
             xs, us = self._warm_start(t)
             cold = xs is None
+            if self.disturbance is not None:
+                opt = self.optimizer
+                times = t + opt.dt * np.arange(opt.nodes + 1)
+                self.optimizer.set_input_offset(np.array([self.disturbance(tk, q, v) for tk in times]))
             res = self.optimizer.solve(
                 q,
                 v,
@@ -181,3 +149,6 @@ class MPCController(Controller):
             self.iterations_used.append(res.iterations)
             self.sample_times.append(t)
         return self._u
+
+
+__all__ = ["MPCController"]
