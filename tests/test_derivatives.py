@@ -111,10 +111,8 @@ def test_bad_input_and_unsupported_basis():
         robot.linearize(q, np.full(robot.nv, np.nan), tau)
     with pytest.raises(mm_dyn.ModelVariantError):
         robot.forward_dynamics_derivatives(q, v, tau, model="rigid")
-    # the heading-only form F = F_k + cos(phi) F_c + sin(phi) F_s (which the Crocoddyl action model
-    # builds on) is refused for casters, not answered wrongly; their derivatives take the general path
-    from mm_dyn.optimal_control import differential_action_model
-
+    # the heading-only form F = F_k + cos(phi) F_c + sin(phi) F_s (the fast path) is refused for
+    # casters, not answered wrongly; their derivatives (and the Crocoddyl action models) take the general path
     other = mm_dyn.load("caster_2dof")
     with pytest.raises(DerivativesNotAvailableError, match="caster_front_swivel_joint"):
-        differential_action_model(other, [])
+        other._basis_parts()

@@ -12,6 +12,10 @@ State x = [q; v] ∈ R^{n+nv} (minimal coordinates and reduced velocity), contro
 
 Crocoddyl's own integrated models assume q' = v; here q' = F(q) v, so the integration
 and its Jacobians (∂x⁺/∂x, ∂x⁺/∂τ by the chain rule through every stage) are written out.
+Where F depends on the heading alone (a constraint constant in the platform frame) the
+q' rows of ∂f/∂x are (∂F/∂phi v) e_phiᵀ and F; with casters, F(q) also depends on the
+swivel angles and they are ∂(F(q) v)/∂q = [∂F/∂q_k v]_k and F, with ∂v'/∂x from
+:mod:`mm_dyn.general_derivatives`.
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..exceptions import InvalidArgumentError
+from ..general_derivatives import forward_derivatives as _forward_general
 from ._crocoddyl import require_crocoddyl
 from .costs import CostEvaluation, CostTerm, effort_limits
 
@@ -62,7 +67,10 @@ class ReducedDynamicsModel(crocoddyl.DifferentialActionModelAbstract):
         crocoddyl.DifferentialActionModelAbstract.__init__(self, reduced_state(robot), robot.nu, 1)
         self.robot = robot
         self.variant = robot._check_variant(model)
-        robot._basis_parts()  # raises for robots whose F the derivatives do not cover
+        # F(q) of more than the heading (casters): the general chain rule of mm_dyn.general_derivatives
+        self._general = robot._general_basis()
+        if not self._general:
+            robot._basis_parts()  # raises for robots whose F the derivatives do not cover
         self.costs = list(costs)
         for c in self.costs:
             if not isinstance(c, CostTerm):
@@ -92,6 +100,12 @@ class ReducedDynamicsModel(crocoddyl.DifferentialActionModelAbstract):
         _, Lx, Lu, Lxx, Luu, Lxu = _costs_derivatives(self.costs, nx, nu, q, v, u)
         data.Lx, data.Lxx = Lx, Lxx
         if u is None:
+            return
+        if self._general:
+            _, dq, dv, dtau, _, _ = _forward_general(self.robot, q, v, np.asarray(u, dtype=float), self.variant)
+            data.Fx = np.hstack([dq, dv])
+            data.Fu = dtau
+            data.Lu, data.Luu, data.Lxu = Lu, Luu, Lxu
             return
         d = self.robot._fd_derivatives(q, v, np.asarray(u, dtype=float), self.variant)
         data.Fx = np.hstack([d.dvdot_dq, d.dvdot_dv])
@@ -134,13 +148,15 @@ class IntegratedReducedModel(crocoddyl.ActionModelAbstract):
 
     def _qdot_vdot(self, q, v, u):
         r = self.robot
-        return r.constraint.basis(q[2]) @ v, r.forward_dynamics(q, v, u, model=self.differential.variant)
+        return r.constraint.basis_at(q) @ v, r.forward_dynamics(q, v, u, model=self.differential.variant)
 
     def _f_jac(self, x, u):
         r = self.robot
         n = r.n
         q, v = x[:n], x[n:]
         variant = self.differential.variant
+        if self.differential._general:
+            return self._f_jac_general(q, v, u)
         if variant == "full":
             d, qdot, F, dFv = r._fd_derivatives_full(q, v, u)
         else:
@@ -155,6 +171,21 @@ class IntegratedReducedModel(crocoddyl.ActionModelAbstract):
         B = np.zeros((nx, r.nu))
         B[n:] = d.dvdot_dtau
         return np.concatenate([qdot, d.vdot]), A, B
+
+    def _f_jac_general(self, q, v, u):
+        """f, A, B where F depends on more than phi (casters): ∂(F v)/∂q = [∂F/∂q_k v]_k."""
+        r = self.robot
+        n = r.n
+        vdot, dq, dv, dtau, _, kin = _forward_general(r, q, v, u, self.differential.variant)
+        nx = n + r.nv
+        A = np.zeros((nx, nx))
+        A[:n, :n] = kin.P
+        A[:n, n:] = kin.jet.F
+        A[n:, :n] = dq
+        A[n:, n:] = dv
+        B = np.zeros((nx, r.nu))
+        B[n:] = dtau
+        return np.concatenate([kin.qdot, vdot]), A, B
 
     def calc(self, data, x, u=None):
         r = self.robot

@@ -189,7 +189,7 @@ class TrajectoryOptimizer:
         t = self.t0 + self.dt * np.arange(self.nodes + 1)
         q, v = xs[:, : r.n], xs[:, r.n :]
         tau = np.vstack([us, us[-1:]])
-        qdot = np.array([r.constraint.basis(qk[2]) @ vk for qk, vk in zip(q, v, strict=True)])
+        qdot = np.array([r.constraint.basis_at(qk) @ vk for qk, vk in zip(q, v, strict=True)])
         ee = np.array([r._placement(qk, r.ee_frame_id).translation.copy() for qk in q])
         info = {"solver": type(s).__name__, "integrator": self.integrator, "dt": self.dt, "model": self.variant}
         traj = Trajectory(r, t, q, v, qdot, tau, ee, wall, info)
