@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 
@@ -19,30 +21,49 @@ from mm_dyn.optimal_control import (  # noqa: E402
     integrated_action_model,
 )
 
+from .test_derivatives_casters import _robot  # noqa: E402
 from .test_optimal_control import _all_costs, _rel, _state  # noqa: E402
-from .test_wheels import build  # noqa: E402
+
+#: passive casters on a differential drive (caster_2dof); powered casters (v holds the base rates)
+ROBOTS = ("caster_2dof", "powered_casters")
+
+
+@functools.cache
+def _load(name):
+    r = _robot(name)
+    assert not r.constraint.platform_frame_constant  # F(q) depends on the swivel angles
+    return r
 
 
 @pytest.fixture(scope="module")
 def robot():
-    r = build("caster_2dof")
-    assert not r.constraint.platform_frame_constant  # F(q) depends on the swivel angles
-    return r
+    return _load("caster_2dof")
 
 
 def _swivels(robot):
     return [i for i in robot.constraint.configuration_indices.tolist() if i != 2]
 
 
-@pytest.mark.parametrize("variant", ["full", "no_coupling", "decoupled"])
-def test_differential_calc_diff_against_crocoddyl_numdiff(robot, variant):
+def _costs(robot):
+    if robot.n > 20:  # tiago_dual: the frame, torque and velocity terms (NumDiff's cost grows with nx)
+        return [FramePositionCost([1.0, 0.5, 0.8], 10.0), TorqueRegularization(1e-2), VelocityRegularization(1e-2)]
+    return _all_costs(robot)
+
+
+@pytest.mark.parametrize(
+    ("name", "variant", "states"),
+    [(name, variant, 3) for name in ROBOTS for variant in ("full", "no_coupling", "decoupled")]
+    + [("tiago_dual", "full", 1)],
+)
+def test_differential_calc_diff_against_crocoddyl_numdiff(name, variant, states):
     """calcDiff at random states (random swivel angles) against DifferentialActionModelNumDiff."""
-    model = differential_action_model(robot, _all_costs(robot), model=variant)
+    robot = _load(name)
+    model = differential_action_model(robot, _costs(robot), model=variant)
     numdiff = crocoddyl.DifferentialActionModelNumDiff(model)
     data, ndata = model.createData(), numdiff.createData()
     rng = np.random.default_rng(11)
     n = robot.n
-    for _ in range(3):
+    for _ in range(states):
         x, u = _state(robot, rng)
         model.calc(data, x, u)
         model.calcDiff(data, x, u)
@@ -56,12 +77,19 @@ def test_differential_calc_diff_against_crocoddyl_numdiff(robot, variant):
 
 
 @pytest.mark.parametrize(
-    ("integrator", "variant"), [("euler", "full"), ("rk4", "full"), ("euler", "decoupled")]
+    ("name", "integrator", "variant"),
+    [
+        ("caster_2dof", "euler", "full"),
+        ("caster_2dof", "rk4", "full"),
+        ("caster_2dof", "euler", "decoupled"),
+        ("powered_casters", "rk4", "full"),
+    ],
 )  # the RK4 chain rule is the variant's f, A, B per stage: RK4 with a partial model adds no new code path
-def test_integrated_calc_diff_against_crocoddyl_numdiff(robot, integrator, variant):
+def test_integrated_calc_diff_against_crocoddyl_numdiff(name, integrator, variant):
     """∂x⁺/∂x, ∂x⁺/∂τ through q' = F(q) v with ∂(F v)/∂β against ActionModelNumDiff."""
+    robot = _load(name)
     dt = 0.05
-    model = integrated_action_model(robot, _all_costs(robot), dt, integrator=integrator, model=variant)
+    model = integrated_action_model(robot, _costs(robot), dt, integrator=integrator, model=variant)
     numdiff = crocoddyl.ActionModelNumDiff(model)
     data, ndata = model.createData(), numdiff.createData()
     rng = np.random.default_rng(13)
