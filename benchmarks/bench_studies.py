@@ -7,7 +7,10 @@ torque on the line) is executed
 - directly: the same runs as plain ``mm_dyn.simulate`` calls (the floor, no study code);
 - serially through :func:`mm_dyn.studies.run_study` (``scheduler="serial"``);
 - on a ``LocalCluster`` of 1 and of 2 worker processes, started and warmed up before the
-  clock starts (cluster start-up is printed separately).
+  clock starts (cluster start-up is printed separately);
+
+the four interleaved, ``--repeat`` times, keeping the best of each (a shared machine's load
+comes and goes).
 
 It prints runs/s, the speed-up over serial, and the per-run overhead of going through
 Dask, (T_dask,1 - T_serial) / N, as a fraction of the wall time of one 10 s run. The
@@ -17,6 +20,7 @@ machine's load average is printed with the figures (a shared machine skews them)
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import time
 
@@ -60,43 +64,50 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=16)
     ap.add_argument("--t-final", type=float, default=2.0)
+    ap.add_argument("--repeat", type=int, default=3, help="interleaved repeats; the best of each is kept")
     args = ap.parse_args()
     spec = study(args.runs, args.t_final)
     n = spec.samples * len(spec.controllers)
-    print(f"{n} runs of {spec.t_final:g} s (dt = {spec.dt:g} s, RK4), {os.cpu_count()} cores")
+    print(f"{n} runs of {spec.t_final:g} s (dt = {spec.dt:g} s, RK4), {os.cpu_count()} cores, best of {args.repeat}")
     print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    rows = []
-    t_direct = direct(spec)
-    rows.append(("plain simulate() calls", t_direct, None))
-    t0 = time.perf_counter()
-    res = run_study(spec, None, scheduler="serial", progress=False)
-    t_serial = time.perf_counter() - t0
-    rows.append(("study, serial", t_serial, None))
-    timings = {}
-    for w in (1, 2):
-        t0 = time.perf_counter()
-        with dask_client("local", w) as client:
-            t_start = time.perf_counter() - t0
-            client.run(lambda: __import__("mm_dyn.studies.runner"))  # imports on the workers, as a long-lived cluster
+    best: dict[str, float] = {}
+    starts: dict[str, float] = {}
+    reference_records = run_study(spec, None, scheduler="serial", progress=False).records.drop(columns="wall_time_s")
+    with contextlib.ExitStack() as stack:
+        clients = {}
+        for w in (1, 2):
             t0 = time.perf_counter()
-            r = run_study(spec, None, scheduler=client, progress=False)
-            timings[w] = time.perf_counter() - t0
-        assert r.records.drop(columns="wall_time_s").equals(res.records.drop(columns="wall_time_s"))
-        rows.append((f"study, local Dask cluster, {w} worker{'s' if w > 1 else ''}", timings[w], t_start))
+            clients[w] = stack.enter_context(dask_client("local", w))
+            starts[f"study, local Dask cluster, {w} worker{'s' if w > 1 else ''}"] = time.perf_counter() - t0
+            clients[w].run(lambda: __import__("mm_dyn.studies.runner"))  # imports done, as on a long-lived cluster
+        for _ in range(args.repeat):
+            cases = {"plain simulate() calls": lambda: direct(spec), "study, serial": None}
+            cases.update({f"study, local Dask cluster, {w} worker{'s' if w > 1 else ''}": clients[w] for w in (1, 2)})
+            for name, how in cases.items():
+                t0 = time.perf_counter()
+                if callable(how):
+                    how()
+                else:
+                    r = run_study(spec, None, scheduler="serial" if how is None else how, progress=False)
+                    assert r.records.drop(columns="wall_time_s").equals(reference_records)  # same numbers anywhere
+                best[name] = min(best.get(name, np.inf), time.perf_counter() - t0)
+    t_serial = best["study, serial"]
     one = study(2, 10.0).with_samples(1)
     t10 = direct(one) / 2  # one 10 s run (mean of SM and CT)
     print()
     print(f"{'execution':44s} {'wall [s]':>9s} {'runs/s':>8s} {'x serial':>9s} {'cluster start [s]':>18s}")
-    for name, t, ts in rows:
+    for name, t in best.items():
+        ts = starts.get(name)
         print(f"{name:44s} {t:9.2f} {n / t:8.2f} {t_serial / t:9.2f} {'' if ts is None else f'{ts:18.2f}'}")
-    overhead = (timings[1] - t_serial) / n
+    overhead = (best["study, local Dask cluster, 1 worker"] - t_serial) / n
     print()
     print(f"one 10 s run (plain simulate, mean of SM and CT): {t10:.2f} s")
     print(
         f"Dask per-run overhead (T_1 worker - T_serial) / N: {overhead * 1e3:.1f} ms "
         f"= {overhead / t10:.2%} of a 10 s run"
     )
-    print(f"2 workers / serial throughput: {t_serial / timings[2]:.2f}x (target >= 1.7x)")
+    speedup = t_serial / best["study, local Dask cluster, 2 workers"]
+    print(f"2 workers / serial throughput: {speedup:.2f}x (target >= 1.7x)")
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
