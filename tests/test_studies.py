@@ -295,3 +295,26 @@ def test_study_command_writes_records_and_figures(tmp_path, capsys):
     assert "2 runs (2 computed now, 0 stored; serial" in capsys.readouterr().out
     assert main(["study", str(f), "--out", str(out), "--workers", "0", "--samples", "3", "--no-progress"]) == 0
     assert "3 runs (1 computed now, 2 stored" in capsys.readouterr().out
+
+
+def test_urdf_path_description_rebuilds_the_bundled_robot():
+    """A plant given as a URDF path with its platform options gives the bundled robot's records."""
+    path = str(mm_dyn.urdf_directory() / "omni_3dof.urdf")
+    by_path = {
+        "robot": path,
+        "platform": "omnidirectional",
+        "wheels": ["wheel1_joint", "wheel2_joint", "wheel3_joint"],
+        "end_effector": "tool",
+    }
+    bundled = spec_with(samples=1)
+    spec = spec_with(samples=1, plant=by_path)
+    spec.validate()
+    assert spec.plant.to_dict()["robot"] == path and spec.plant.platform == "omnidirectional"
+    a = run_one(bundled.to_json(), 0, "line", "ct")
+    b = run_one(spec.to_json(), 0, "line", "ct")
+    assert a["status"] == b["status"] == "ok"
+    for k, v in a.items():
+        if k != "wall_time_s" and isinstance(v, float):
+            assert b[k] == v, k
+    with pytest.raises(StudySpecError, match=r"plant\.platform = 'tracked'.*'omnidirectional'"):
+        spec_with(samples=1, plant={**by_path, "platform": "tracked"})

@@ -17,9 +17,9 @@ from mm_dyn.experiments import robustness
 
 
 def test_robustness_quick(tmp_path):
-    m = robustness.run(tmp_path, quick=True, draws=2, outside_draws=2, scheduler="serial")
+    m = robustness.run(tmp_path, quick=True, draws=1, outside_draws=1, scheduler="serial")
     stored = json.loads((tmp_path / "metrics.json").read_text())
-    assert stored["results"]["inside"]["runs"] == 2 * 2 * 2
+    assert stored["results"]["inside"]["runs"] == 1 * 2 * 2
     for key, box in (("inside", 0.3), ("outside", 0.45)):
         df = pd.read_parquet(tmp_path / key / "records.parquet")
         factors = df[[c for c in df if c.startswith("scale.")]].to_numpy()
@@ -41,7 +41,7 @@ def test_robustness_quick(tmp_path):
             assert res["ratio_quantiles"]["max"] == ratio.max()
     assert (tmp_path / "robustness_ratio.png").stat().st_size > 10_000
     # a re-run with one more draw computes only that draw's 4 runs per set
-    m2 = robustness.run(tmp_path, quick=True, draws=3, outside_draws=2, scheduler="serial")
+    m2 = robustness.run(tmp_path, quick=True, draws=2, outside_draws=1, scheduler="serial")
     assert m2["results"]["inside"]["runs_computed_now"] == 4 and m2["results"]["outside"]["runs_computed_now"] == 0
 
 

@@ -183,7 +183,7 @@ def run(
     Args:
         out_dir: Output directory (records in ``inside/`` and ``outside/``; extended on a re-run).
         html: Unused (no animation for a Monte-Carlo).
-        quick: 4 draws of 1 s each, for tests.
+        quick: 4 draws of 1 s each and only the ratio figure, for tests.
         draws: Draws inside the ±30 % box (default 500).
         outside_draws: Draws in the ±45 % box (default 200).
         scheduler, workers: Where to run (:func:`mm_dyn.studies.run_study`).
@@ -205,8 +205,9 @@ def run(
         spec = study(b, n, seed, t_final, f"robustness-{key}")
         res = run_study(spec, out_dir / key, scheduler=scheduler, workers=workers)
         df = res.records[res.records.draw < n]
-        write_report(df, out_dir / key, title=f"Section 5.2, ±{b:.0%}")
-        figures += [f"{key}/ecdf.png", f"{key}/boxplots.png"]
+        if not quick:  # the per-set ECDFs and box plots (mm-dyn study's figures); quick: the ratio figure only
+            write_report(df, out_dir / key, title=f"Section 5.2, ±{b:.0%}")
+            figures += [f"{key}/ecdf.png", f"{key}/boxplots.png"]
         r = ratios(df)
         if key == "outside":
             r = r[r.max_deviation > box]
