@@ -107,10 +107,13 @@ class RobotSpec:
         platform = d.get("platform")
         if platform is not None and platform not in PLATFORMS:
             raise StudySpecError(f"{where}.platform", platform, PLATFORMS)
+        wheels = d.get("wheels", [])
+        if not isinstance(wheels, list | tuple) or not all(isinstance(w, str) for w in wheels):
+            raise StudySpecError(f"{where}.wheels", wheels, "a list of wheel joint names")
         return cls(
             str(d["robot"]),
             platform,
-            tuple(d.get("wheels", ())),
+            tuple(wheels),
             d.get("wheel_radius"),
             d.get("end_effector"),
             bool(d.get("friction", True)),
@@ -226,6 +229,8 @@ class StudySpec:
         refs = d.get("references", list(REFERENCES))
         if isinstance(refs, str):
             refs = [refs]
+        if not isinstance(refs, list | tuple) or not refs:
+            raise StudySpecError("references", refs, "a non-empty list of " + ", ".join(REFERENCES))
         for r in refs:
             if r not in REFERENCES:
                 raise StudySpecError("references", r, REFERENCES)
