@@ -112,6 +112,7 @@ ax[1].set_xlabel("t [s]")
 ax[1].set_ylabel("τ [N·m]")
 ax[1].legend(fontsize=8)
 fig.tight_layout()
+plt.show()
 
 # %% [markdown]
 # ## Model-predictive control along a circle
@@ -148,3 +149,4 @@ ax[0].set_ylabel("|end-effector error| [m]")
 ax[1].hist(1e3 * np.array(mpc.solve_cpu_times[1:]), bins=30)
 ax[1].set_xlabel("solve time per control step (CPU) [ms]")
 fig.tight_layout()
+plt.show()

@@ -1,11 +1,12 @@
 # ---
 # jupyter:
 #   jupytext:
+#     formats: ipynb,py:percent
 #     text_representation:
 #       extension: .py
 #       format_name: percent
 #       format_version: '1.3'
-#       jupytext_version: 1.16.0
+#       jupytext_version: 1.19.8
 #   kernelspec:
 #     display_name: Python 3
 #     language: python
@@ -29,6 +30,7 @@
 import tempfile
 from pathlib import Path
 
+import matplotlib.pyplot as plt
 import numpy as np
 
 from mm_dyn.studies import StudySpec, run_study, write_report
@@ -88,8 +90,18 @@ more = run_study(spec.with_samples(7), out, scheduler="serial")
 print(f"extended: {more.computed} runs computed, {more.reused} reused, {len(more.records)} in all")
 
 # %%
-from IPython.display import Image
-
-files = write_report(more.records, out, title=spec.name)
+files = write_report(more.records, out, title=spec.name)  # ecdf.png, boxplots.png, worst_cases.csv
 print(files)
-Image(filename=str(out / "ecdf.png"))
+
+# the empirical distribution of the RMS end-effector error, per controller, from the records
+ok = more.records[more.records.status == "ok"]
+fig, ax = plt.subplots(figsize=(6.5, 3.8))
+for (controller, reference), group in ok.groupby(["controller", "reference"]):
+    x = np.sort(group.ee_rms_m.to_numpy())
+    ax.step(x, np.arange(1, x.size + 1) / x.size, where="post", label=f"{controller}, {reference}")
+ax.set_xscale("log")
+ax.set_xlabel("RMS end-effector error [m]")
+ax.set_ylabel("fraction of draws")
+ax.legend(fontsize=8)
+fig.tight_layout()
+plt.show()

@@ -136,10 +136,18 @@ def print_claims(claims: Sequence[dict]) -> None:
 
 
 def pyplot():
-    """matplotlib.pyplot with the non-interactive Agg backend."""
+    """matplotlib.pyplot; with the non-interactive Agg backend unless pyplot is in use already.
+
+    A script or ``mm-dyn reproduce`` gets Agg (no window, no display needed); in a
+    notebook, where pyplot was imported with the inline backend, that backend is kept,
+    so the user's own figures still show (the experiments' figures are saved and closed).
+    """
+    import sys
+
     import matplotlib
 
-    matplotlib.use("Agg")
+    if "matplotlib.pyplot" not in sys.modules:
+        matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     return plt

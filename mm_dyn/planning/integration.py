@@ -162,9 +162,6 @@ _DP_A = (
     (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84),
 )
 _DP_E = (71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40)
-# the tableau as arrays: a stage's increment is one small matrix product over the stored stages
-_DP_A_ROWS = tuple(np.array(row, dtype=float) for row in _DP_A)
-_DP_E_ROW = np.array(_DP_E, dtype=float)
 
 #: Largest |q'| (planned coordinates, [m/s] or [rad/s]) before a plan counts as diverged.
 SPEED_LIMIT = 100.0
@@ -267,7 +264,6 @@ def integrate_task_adaptive(
         return pk.deriv(st, qq), st
 
     samples: list[tuple] = []
-    ks = np.empty((7, pk.size))  # the stages' derivatives
     k1, s1 = f(t, y)
     duration = t_end - t
     h = min(max_step, 0.02 * duration, duration)
@@ -284,18 +280,18 @@ def integrate_task_adaptive(
             h = min(h, t_end - t)
             if t + 1.01 * h >= t_end:
                 h = t_end - t
-            ks[0] = k1
+            ks = [k1]
             try:
                 for j in range(1, 7):
-                    yj = y + h * (_DP_A_ROWS[j] @ ks[:j])
+                    yj = y + h * sum(a * kk for a, kk in zip(_DP_A[j], ks, strict=False) if a != 0.0)
                     kj, sj = f(t + _DP_C[j] * h, yj)
-                    ks[j] = kj
+                    ks.append(kj)
                 ok = True
             except (SingularConfigurationError, FloatingPointError):
                 ok = False
             if ok:
                 y_new = yj  # row 7 of the tableau is the 5th-order solution (FSAL)
-                err_vec = h * (_DP_E_ROW @ ks[:, :ne])
+                err_vec = h * sum(e * kk[:ne] for e, kk in zip(_DP_E, ks, strict=True) if e != 0.0)
                 scale = atol + rtol * np.maximum(np.abs(y[:ne]), np.abs(y_new[:ne]))
                 err = float(np.sqrt(np.mean((err_vec / scale) ** 2)))
                 if not np.isfinite(err):
