@@ -62,3 +62,24 @@ def random_state(robot, rng, speed: float = 1.0):
     v = speed * rng.normal(size=robot.nv)
     tau = rng.normal(size=robot.nu)
     return q, v, tau
+
+
+#: The longest tests (a minute or more each on 2 cores), started first so that pytest-xdist's
+#: workers do not end with one of them running alone after the rest of the suite.
+LONGEST_FIRST = (
+    "test_planning.py::test_eq53_search_from_the_gradient_projection_start_is_within_two_percent",
+    "test_planning.py::test_eq53_search_is_within_two_percent_of_direct_transcription",
+    "test_planning.py::test_powell_beats_the_initial_solution_and_matches_direct_transcription",
+    "test_planning.py::test_runs_unchanged_on_tiago",
+    "test_planning.py::test_reproduction_quick",
+)
+
+
+def pytest_collection_modifyitems(config, items):
+    def rank(item) -> int:
+        for k, name in enumerate(LONGEST_FIRST):
+            if item.nodeid.endswith(name):
+                return k
+        return len(LONGEST_FIRST)
+
+    items.sort(key=rank)  # stable: the others keep their order
