@@ -158,3 +158,30 @@ def test_interrupted_run_stops_the_jobs_and_what_they_started(tmp_path, monkeypa
     while _alive(grandchild) and real_time.perf_counter() < deadline:
         real_time.sleep(0.05)
     assert not _alive(grandchild), "a process started by an interrupted experiment outlived the command"
+
+
+def test_jobs_run_at_their_niceness(tmp_path, capsys):
+    import os
+
+    base = os.nice(0)
+    code = "import os; print('niceness', os.nice(0))"
+    jobs = [_job(tmp_path, "normal", code), _job(tmp_path, "lower", code)]
+    jobs[1].nice = 7
+    run_jobs(jobs, 2, interval=60.0)
+    capsys.readouterr()
+    assert f"niceness {base}" in jobs[0].log.read_text()
+    assert f"niceness {min(base + 7, 19)}" in jobs[1].log.read_text()
+
+
+def test_run_all_lowers_all_but_the_longest(tmp_path, monkeypatch):
+    from mm_dyn.experiments import runner
+
+    seen = {}
+
+    def fake_run_jobs(pending, jobs, interval=None):
+        seen.update({j.name: j.nice for j in pending})
+        return {}
+
+    monkeypatch.setattr(runner, "run_jobs", fake_run_jobs)
+    runner.run_all(["sliding-mode", "check", "planning"], tmp_path, jobs=2)
+    assert seen == {"planning": 0, "sliding-mode": runner.LOWER_PRIORITY, "check": runner.LOWER_PRIORITY}

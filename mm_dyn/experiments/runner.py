@@ -1,7 +1,8 @@
 """``mm-dyn reproduce all``: the experiments as parallel processes, with a status line every few seconds.
 
 The experiments are independent, so each runs as its own ``mm-dyn reproduce NAME``
-process (at most ``jobs`` at once, the longest first) writing its output to
+process (at most ``jobs`` at once, the longest first and the others at a lower
+priority, so that they fill what it leaves of the cores) writing its output to
 ``OUT/NAME/log.txt``. While they run, a status line names each one's state and its
 last line of output (the planner's search progress, say), at most every
 :data:`~mm_dyn.progress.LINE_INTERVAL_S` seconds; when one ends, its output (tables,
@@ -23,6 +24,9 @@ from pathlib import Path
 
 from ..progress import LINE_INTERVAL_S
 
+#: Niceness added to every experiment process but the longest one's.
+LOWER_PRIORITY = 10
+
 #: Expected order of run times, longest first (an unknown experiment runs after these).
 LONGEST_FIRST: tuple[str, ...] = ("planning", "mpc", "two-step", "sliding-mode", "robustness", "check")
 
@@ -34,6 +38,8 @@ class Job:
     name: str
     argv: list[str]
     log: Path
+    #: Added niceness of the process (0: normal priority).
+    nice: int = 0
     process: subprocess.Popen | None = None
     start: float = 0.0
     wall_time: float | None = None
@@ -90,10 +96,13 @@ def run_all(
     jobs = default_jobs() if jobs is None else max(1, int(jobs))
     order = sorted(names, key=lambda n: LONGEST_FIRST.index(n) if n in LONGEST_FIRST else len(LONGEST_FIRST))
     pending = []
-    for name in order:
+    for k, name in enumerate(order):
         target = out / name
         target.mkdir(parents=True, exist_ok=True)
-        pending.append(Job(name, _command(name, target, html, quick), target / "log.txt"))
+        # The longest job decides the wall time: the others run at a lower priority, so that they
+        # use what it leaves of the cores instead of slowing it down.
+        nice = 0 if k == 0 else LOWER_PRIORITY
+        pending.append(Job(name, _command(name, target, html, quick), target / "log.txt", nice=nice))
     print(f"running {', '.join(order)} as {min(jobs, len(order))} parallel processes (logs: {out}/NAME/log.txt)")
     return run_jobs(pending, jobs)
 
@@ -124,7 +133,12 @@ def run_jobs(pending: list[Job], jobs: int, interval: float = LINE_INTERVAL_S) -
                 job._handle = open(job.log, "w")  # noqa: SIM115 - closed when the job ends
                 # a session of its own, so that stopping the job stops the processes it started too
                 job.process = subprocess.Popen(
-                    job.argv, stdout=job._handle, stderr=subprocess.STDOUT, env=env, start_new_session=True
+                    job.argv,
+                    stdout=job._handle,
+                    stderr=subprocess.STDOUT,
+                    env=env,
+                    start_new_session=True,
+                    preexec_fn=(lambda k=job.nice: os.nice(k)) if job.nice else None,
                 )
                 job.start = time.perf_counter()
                 running.append(job)
@@ -166,4 +180,4 @@ def run_jobs(pending: list[Job], jobs: int, interval: float = LINE_INTERVAL_S) -
     return times
 
 
-__all__ = ["LONGEST_FIRST", "Job", "default_jobs", "run_all", "run_jobs"]
+__all__ = ["LONGEST_FIRST", "LOWER_PRIORITY", "Job", "default_jobs", "run_all", "run_jobs"]
