@@ -79,24 +79,26 @@ def _copy_tree(dest: Path) -> None:
             shutil.copy2(src, dest / f)
 
 
-def _run(cmd: str, cwd: Path, env: dict, timings: dict, label: str, timeout: float = 1800) -> tuple[str, float]:
-    """Run a shell command; its output and the longest gap between two lines of it [s]."""
+def _run(cmd: str, cwd: Path, env: dict, timings: dict, label: str, timeout: float = 1800) -> tuple[str, list]:
+    """Run a shell command; its output, and (seconds since the start, line) for every line of it."""
     start = time.perf_counter()
     proc = subprocess.Popen(
         ["bash", "-c", cmd], cwd=cwd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
     )
-    lines, last, gap = [], start, 0.0
-    for line in proc.stdout:
-        now = time.perf_counter()
-        gap, last = max(gap, now - last), now
-        lines.append(line)
+    stamped = [(time.perf_counter() - start, line) for line in proc.stdout]
     proc.wait(timeout=timeout)
-    end = time.perf_counter()
-    gap = max(gap, end - last)
-    timings[label] = end - start
-    out = "".join(lines)
+    timings[label] = time.perf_counter() - start
+    stamped.append((timings[label], ""))  # the end counts: silence before it is silence too
+    out = "".join(line for _, line in stamped)
     assert proc.returncode == 0, f"`{cmd}` failed with exit status {proc.returncode}:\n{out[-6000:]}"
-    return out, gap
+    return out, stamped
+
+
+def _longest_silence(stamped: list, first: str) -> float:
+    """The longest gap [s] between two lines, from the first line that contains ``first`` to the end."""
+    times = [t for t, _ in stamped]
+    start = next(k for k, (_, line) in enumerate(stamped) if first in line)
+    return max(b - a for a, b in zip(times[start:], times[start + 1 :], strict=False))
 
 
 def _path_without_browsers(tmp_path: Path, path: str) -> str:
@@ -141,7 +143,7 @@ def test_newcomer_path(tmp_path):
     assert shutil.which("chromium", path=env["PATH"]) is None
 
     # the first command, verbatim
-    out, silence = _run(install_cmd, repo, env, timings, install_cmd)
+    out, stamped = _run(install_cmd, repo, env, timings, install_cmd)
     registry = (repo / "mm_dyn" / "experiments" / "__init__.py").read_text()
     named = re.findall(r'"([\w-]+)":\s*"mm_dyn\.experiments\.(\w+)"', registry)
     match = re.search(r"--out\s+(\S+)", install_cmd)
@@ -153,7 +155,8 @@ def test_newcomer_path(tmp_path):
             assert (out_dir / name / "metrics.json").is_file(), f"`{install_cmd}` wrote no {name}/metrics.json"
     assert (out_dir / "check" / "model_checks.json").is_file()
     assert "all done in" in out
-    reproduce_silence = silence
+    # the main job's silence, from its first line on (pip's own install phase before it is not ours)
+    reproduce_silence = _longest_silence(stamped, "parallel processes")
 
     # the second command, verbatim (the suite's default selection leaves this test out)
     out, _ = _run(test_cmd, repo, env, timings, test_cmd)
