@@ -7,7 +7,8 @@ torque on the line) is executed
 - directly: the same runs as plain ``mm_dyn.simulate`` calls (the floor, no study code);
 - serially through :func:`mm_dyn.studies.run_study` (``scheduler="serial"``);
 - on a ``LocalCluster`` of 1 and of 2 worker processes, started and warmed up before the
-  clock starts (cluster start-up is printed separately);
+  clock starts (cluster start-up is printed separately), and closed before the in-process
+  figures are taken (a live scheduler's event loop would share this process's GIL);
 
 the four interleaved, ``--repeat`` times, keeping the best of each (a shared machine's load
 comes and goes).
@@ -20,7 +21,6 @@ machine's load average is printed with the figures (a shared machine skews them)
 from __future__ import annotations
 
 import argparse
-import contextlib
 import os
 import time
 
@@ -73,24 +73,26 @@ def main() -> None:
     best: dict[str, float] = {}
     starts: dict[str, float] = {}
     reference_records = run_study(spec, None, scheduler="serial", progress=False).records.drop(columns="wall_time_s")
-    with contextlib.ExitStack() as stack:
-        clients = {}
+
+    def timed(name, f):
+        t0 = time.perf_counter()
+        r = f()
+        best[name] = min(best.get(name, np.inf), time.perf_counter() - t0)
+        if hasattr(r, "records"):
+            assert r.records.drop(columns="wall_time_s").equals(reference_records)  # same numbers anywhere
+
+    for _ in range(args.repeat):
+        # in-process figures first, with no cluster alive (its scheduler thread would share this process's GIL)
+        timed("plain simulate() calls", lambda: direct(spec))
+        timed("study, serial", lambda: run_study(spec, None, scheduler="serial", progress=False))
         for w in (1, 2):
+            name = f"study, local Dask cluster, {w} worker{'s' if w > 1 else ''}"
             t0 = time.perf_counter()
-            clients[w] = stack.enter_context(dask_client("local", w))
-            starts[f"study, local Dask cluster, {w} worker{'s' if w > 1 else ''}"] = time.perf_counter() - t0
-            clients[w].run(lambda: __import__("mm_dyn.studies.runner"))  # imports done, as on a long-lived cluster
-        for _ in range(args.repeat):
-            cases = {"plain simulate() calls": lambda: direct(spec), "study, serial": None}
-            cases.update({f"study, local Dask cluster, {w} worker{'s' if w > 1 else ''}": clients[w] for w in (1, 2)})
-            for name, how in cases.items():
-                t0 = time.perf_counter()
-                if callable(how):
-                    how()
-                else:
-                    r = run_study(spec, None, scheduler="serial" if how is None else how, progress=False)
-                    assert r.records.drop(columns="wall_time_s").equals(reference_records)  # same numbers anywhere
-                best[name] = min(best.get(name, np.inf), time.perf_counter() - t0)
+            with dask_client("local", w) as client:
+                starts[name] = min(starts.get(name, np.inf), time.perf_counter() - t0)
+                # warm up as a long-lived cluster would be: imports and first builds on every worker
+                run_study(study(2 * w, 0.1), None, scheduler=client, progress=False)
+                timed(name, lambda c=client: run_study(spec, None, scheduler=c, progress=False))
     t_serial = best["study, serial"]
     one = study(2, 10.0).with_samples(1)
     t10 = direct(one) / 2  # one 10 s run (mean of SM and CT)

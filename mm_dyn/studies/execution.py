@@ -4,7 +4,8 @@
 
 - ``"serial"``: one after the other in this process;
 - ``"local"``: a ``dask.distributed.LocalCluster`` of ``workers`` processes (default:
-  the number of cores), one thread each (the simulation holds the GIL), closed afterwards;
+  the number of cores), one thread each (the simulation holds the GIL), without the
+  workers' statistical profiler (it costs ~30 % of a run), closed afterwards;
 - ``"auto"`` (default): serial for at most :data:`SERIAL_MAX_RUNS` runs, else ``"local"``;
 - an address ``"tcp://host:8786"`` or a ``dask.distributed.Client``: that cluster's workers.
 
@@ -68,12 +69,16 @@ def resolve_mode(scheduler, n_runs: int) -> str:
 @contextlib.contextmanager
 def dask_client(scheduler, workers: int | None = None):
     """A ``dask.distributed.Client`` for ``"local"`` (a new cluster), an address, or a Client (kept open)."""
-    distributed = require("distributed")
+    distributed = require("distributed")  # before dask.config.set: its defaults must outlive the block
     if scheduler == "local" or scheduler is None or scheduler == "auto":
+        import dask
+
         n = workers or os.cpu_count() or 1
-        cluster = distributed.LocalCluster(
-            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.ERROR
-        )
+        # the workers' statistical profiler samples the Python stack every 10 ms: ~30 % of a run's time here
+        with dask.config.set({"distributed.worker.profile.enabled": False}):
+            cluster = distributed.LocalCluster(
+                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.ERROR
+            )
         client = distributed.Client(cluster)
         try:
             yield client
