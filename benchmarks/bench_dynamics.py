@@ -12,6 +12,7 @@ Run: ``python benchmarks/bench_dynamics.py [--repeat N]``
 from __future__ import annotations
 
 import argparse
+import math
 import timeit
 
 import numpy as np
@@ -60,6 +61,20 @@ def per_call_us(fn, number: int, repeat: int = 5) -> float:
     return min(timeit.repeat(fn, number=number, repeat=repeat)) / number * 1e6
 
 
+def paired_us(baseline, ours, number: int, repeat: int = 25) -> tuple[float, float]:
+    """µs per call of ``baseline`` and ``ours``, timed in alternating bursts, best burst of each.
+
+    Alternating short bursts put both calls under the same machine conditions; the best
+    burst of each is the least disturbed by other processes.
+    """
+    burst = max(number // repeat, 20)
+    best_b = best_o = math.inf
+    for _ in range(repeat):
+        best_b = min(best_b, timeit.timeit(baseline, number=burst))
+        best_o = min(best_o, timeit.timeit(ours, number=burst))
+    return best_b / burst * 1e6, best_o / burst * 1e6
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--number", type=int, default=5000, help="calls per timing")
@@ -69,7 +84,7 @@ def main() -> None:
         f"{'robot':<16}{'n':>4}{'nv':>4}{'pin.aba':>10}{'fwd_dyn':>10}{'ratio':>7}{'pin.crba':>10}"
         f"{'mass_M':>9}{'reduced':>10}{'RK4 steps/s':>13}"
     )
-    print("µs per call (best of 5), same Pinocchio model and state in each row")
+    print("µs per call (best burst; mm-dyn and Pinocchio alternate), same Pinocchio model and state in each row")
     print(header)
     print("-" * len(header))
     for name, robot in robots():
@@ -88,7 +103,8 @@ def main() -> None:
             "crba": lambda m=model, d=data, a=qp: pin.crba(m, d, a),
             "M": lambda r=robot, a=q: r.mass_matrix(a),
         }
-        t_aba, t_fd, t_crba, t_M = (per_call_us(calls[k], num) for k in ("aba", "fd", "crba", "M"))
+        t_aba, t_fd = paired_us(calls["aba"], calls["fd"], num)
+        t_crba, t_M = paired_us(calls["crba"], calls["M"], num)
         t_red = per_call_us(lambda r=robot, a=q, b=v: r.reduced_dynamics(a, b), max(num // 5, 100))
         steps = 2000 if robot.n < 20 else 500
         traj = mm_dyn.simulate(robot.without_friction(), None, q, v, t_final=steps * 1e-4, dt=1e-4)
@@ -112,7 +128,7 @@ _aba_derivatives = pin.computeABADerivatives
 def derivatives(number: int, rng) -> None:
     """Analytic derivatives of the reduced dynamics beside pin.computeABADerivatives, same model and state."""
     header = f"{'robot':<16}{'n':>4}{'nv':>4}{'pin.abaDeriv':>14}{'fwd_dyn_deriv':>15}{'ratio':>7}{'linearize':>11}"
-    print("\nµs per call (best of 5): derivatives of the full model, same Pinocchio model and state in each row")
+    print("\nµs per call (best burst, alternating): derivatives of the full model, same model and state in each row")
     print(header)
     print("-" * len(header))
     for name, robot in robots():
@@ -125,8 +141,11 @@ def derivatives(number: int, rng) -> None:
         tau_full = np.zeros(robot.n)
         tau_full[robot.input_indices] = tau
         num = max(number // 5, 200)
-        t_pin = per_call_us(lambda m=model, d=data, a=qp, b=qdot, t=tau_full: _aba_derivatives(m, d, a, b, t), num)
-        t_der = per_call_us(lambda r=robot, a=q, b=v, t=tau: r.forward_dynamics_derivatives(a, b, t), num)
+        t_pin, t_der = paired_us(
+            lambda m=model, d=data, a=qp, b=qdot, t=tau_full: _aba_derivatives(m, d, a, b, t),
+            lambda r=robot, a=q, b=v, t=tau: r.forward_dynamics_derivatives(a, b, t),
+            num,
+        )
         t_lin = per_call_us(lambda r=robot, a=q, b=v, t=tau: r.linearize(a, b, t), num)
         print(f"{name:<16}{robot.n:>4}{robot.nv:>4}{t_pin:>14.2f}{t_der:>15.2f}{t_der / t_pin:>7.2f}{t_lin:>11.2f}")
     print("\nratio = forward_dynamics_derivatives / pin.computeABADerivatives (targets: planar_2dof <= 4, tiago <= 3)")

@@ -101,6 +101,18 @@ class CasterGeometry:
         )
         return (*gb, *gt, *dgb, *dgt)
 
+    def affine(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(G0, Gc, Gs) of G(β) = G0 + cos(σβ) Gc + sin(σβ) Gs, each ∈ R^{2×3}.
+
+        G is affine in (cos σβ, sin σβ): the denominators σ a·(z×ρ) and σ t·(z×ρ)
+        do not change as a, t and ρ turn together, and every numerator is linear
+        in a, t, ρ (each R(σβ) times a constant vector). So ∂G/∂β = σ (cos(σβ) Gs - sin(σβ) Gc).
+        The three matrices come from G at σβ = 0, π/2 and π.
+        """
+        g0, g90, g180 = (self.rows(self.sign * a)[0] for a in (0.0, math.pi / 2, math.pi))
+        G0 = 0.5 * (g0 + g180)
+        return G0, 0.5 * (g0 - g180), g90 - G0
+
     def rows_second(self, beta: float) -> np.ndarray:
         """d²G/dβ² ∈ R^{2×3}, exact (for the second derivatives of the dynamics, not per step).
 

@@ -243,6 +243,7 @@ class DerivativesMixin:
             DerivativesNotAvailableError: F(q) is of a form neither path covers.
         """
         nd = np.ndarray
+        n_shape, nv_shape, nu_shape = self._shapes
         fast = (
             q.__class__ is nd
             and v.__class__ is nd
@@ -250,21 +251,24 @@ class DerivativesMixin:
             and q.dtype is _F64
             and v.dtype is _F64
             and tau.dtype is _F64
-            and q.shape == (self.n,)
-            and v.shape == (self.nv,)
-            and tau.shape == (self.nu,)
+            and q.shape == n_shape
+            and v.shape == nv_shape
+            and tau.shape == nu_shape
         )
         if not fast:
             q = self._check_q(q)
             v = self._check_v(v)
             tau = self._check_tau(tau)
-        variant = self._check_variant(model)
-        if self._general_basis():
-            return ForwardDynamicsDerivatives(*_forward_general(self, q, v, tau, variant)[:5])
-        self._basis_parts()
-        out = self._fd_derivatives(q, v, tau, variant)
-        if fast and not math.isfinite(out.vdot @ out.vdot + out.dvdot_dq.sum() + out.dvdot_dv.sum()):
-            # NaN/inf in an input reach the result: name the argument that carried them
+        if model == "full" and self._fast_derivatives:
+            out = self._fd_derivatives_full(q, v, tau)
+        else:
+            variant = self._check_variant(model)
+            if self._general_basis():
+                return ForwardDynamicsDerivatives(*_forward_general(self, q, v, tau, variant)[:5])
+            self._basis_parts()
+            out = self._fd_derivatives(q, v, tau, variant)
+        if fast and not math.isfinite(out.vdot.dot(out.vdot)):
+            # NaN/inf in an input reach v' (every coordinate enters the dynamics): name the argument
             self._check_q(q)
             self._check_v(v)
             self._check_tau(tau)
@@ -272,7 +276,7 @@ class DerivativesMixin:
 
     def _fd_derivatives(self, q, v, tau, variant) -> ForwardDynamicsDerivatives:
         if variant == "full":
-            return self._fd_derivatives_full(q, v, tau)[0]
+            return self._fd_derivatives_full(q, v, tau)
         else:
             vdot = self._reduced(q, v, variant).forward(tau)
         F, dF, tau_id, dID_dq, dID_dv, M = self._partials(q, v, vdot, variant)
@@ -290,43 +294,66 @@ class DerivativesMixin:
         n, nv = self.n, self.nv
         return ForwardDynamicsDerivatives(vdot, -sol[:, :n], -sol[:, n : n + nv], sol[:, n + nv :], K)
 
-    def _fd_derivatives_full(self, q, v, tau):
-        """:meth:`_fd_derivatives` of the full model with fewer temporaries (same equations).
+    def _fd_derivatives_full(self, q, v, tau) -> ForwardDynamicsDerivatives:
+        """:meth:`_fd_derivatives` of the full model, on the platform-frame body model.
 
-        Returns (derivatives, q' = F v, F, ∂F/∂phi v), the last three for :meth:`linearize`.
+        With ν = Ñ μ and ν' = Ñ μ' from the KKT solve (:mod:`mm_dyn.body_frame`; Ñ
+        constant without casters), the reduced dynamics are Ñᵀ(ID_b(q_b, ν, ν') + D ν - τ_b) = 0,
+        and one ``pin.computeRNEADerivatives`` of the body model gives, with K = Ñᵀ M_b Ñ,
+
+            ∂μ'/∂q_b = -K⁻¹ Ñᵀ (∂ID_b/∂q_b - ∂τ_b/∂q_b),  ∂μ'/∂μ = -K⁻¹ Ñᵀ (∂ID_b/∂ν + D) Ñ,
+            ∂μ'/∂τ = K⁻¹ Ñᵀ ∂τ_b/∂τ.
+
+        q_b's tangent holds the base displacement in the platform frame: ∂/∂(x, y) =
+        ∂/∂(x_b, y_b) Rᵀ(phi), ∂/∂phi = ∂/∂θ_b, and the joints as in q. Where v holds the
+        base rates, μ = P(phi)ᵀ v and v' = P μ' + phi' P' μ add the chain rule through P.
         """
-        Fk, Fc, Fs = self._basis_parts()
         c, s = math.cos(q[2]), math.sin(q[2])
-        F = Fk + c * Fc + s * Fs
-        dF = c * Fs - s * Fc
-        qdot = F @ v
-        phidot = qdot[2]
-        dFv = dF @ v
-        vdot = self._fd_full(q, v, tau)
-        a = F @ vdot + phidot * dFv
-        dq, dv, Mu = pin.computeRNEADerivatives(self.model, self.data, self._to_pin(q), qdot, a)
-        M = _sym(Mu)
-        n, nv, nu = self.n, self.nv, self.nu
-        E = self._E_rows
-        f_c = self.data.tau.copy()  # the constraint force Aᵀλ = ID - E τ
-        JvF = dv @ F
+        _, nu, nudot = self._nudot(q, v, tau, c, s)
+        body = self._body
+        N, NT = body.N0, body.N0T
+        dq, dnu, M = pin.computeRNEADerivatives(body.model, body.data, body.qb, nu, nudot)  # views of data
+        n, nv, nu_ = self.n, self.nv, self.nu
+        K = NT.dot(M.dot(N))
+        dnuN = dnu.dot(N)
         if self._has_friction:
-            f_c += self._damping * qdot
-            JvF += self._damping[:, None] * F
-        f_c[E] -= tau
-        # ∂q''/∂phi with v' held, and ∂q''/∂v
-        da_dphi = dF @ vdot - phidot * ((c * Fc + s * Fs) @ v) + (dF[2] @ v) * dFv
-        MF = M @ F
-        rhs = np.empty((nv, n + nv + nu))
-        rhs[:, :n] = F.T @ dq
-        rhs[:, 2] += F.T @ (dv @ dFv + (self._damping * dFv if self._has_friction else 0.0) + M @ da_dphi)
-        rhs[:, 2] += dF.T @ f_c
-        rhs[:, n : n + nv] = F.T @ (JvF + phidot * (M @ dF) + np.outer(M @ dFv, F[2]))
-        rhs[:, n + nv :] = -F[E].T
-        K = F.T @ MF
+            dnuN += self._damping[:, None] * N
+        rhs = np.empty((nv, n + nv + nu_))
+        rhs[:, :n] = NT.dot(dq)
+        rhs[:, :2] = rhs[:, :2].dot(np.array(((c, s), (-s, c))))  # platform-frame tangent to world (x, y)
+        rhs[:, n : n + nv] = NT.dot(dnuN)
+        if self._base_inputs:
+            # τ_b[:2] = Rᵀ(phi) (F_x, F_y): ∂τ_b/∂phi = (τ_b[1], -τ_b[0]) and ∂τ_b/∂τ turns with phi
+            Eb = np.zeros((n, nu_))
+            Eb[self._E_rows, np.arange(nu_)] = 1.0
+            Eb[:2] = np.array(((c, s), (-s, c))).dot(Eb[:2])
+            rhs[:, n + nv :] = -NT.dot(Eb)
+            fx, fy = tau[0], tau[1]
+            rhs[:, 2] -= NT[:, 0] * (-s * fx + c * fy) - NT[:, 1] * (c * fx + s * fy)
+        else:
+            rhs[:, n + nv :] = self._neg_S  # -Ñᵀ E
         sol = _spd_solve(K, rhs)
-        d = ForwardDynamicsDerivatives(vdot, -sol[:, :n], -sol[:, n : n + nv], -sol[:, n + nv :], K)
-        return d, qdot, F, dFv
+        np.negative(sol, out=sol)  # [∂μ'/∂q, ∂μ'/∂μ, ∂μ'/∂τ]
+        dq_, dmu, dtau = sol[:, :n], sol[:, n : n + nv], sol[:, n + nv :]
+        mudot = nudot[body.independent]
+        if not self._base_in_v:
+            return ForwardDynamicsDerivatives(mudot, dq_, dmu, dtau, K)
+        # μ = Pᵀ v, v' = P μ' + w J v with P = R(phi) on the base block, J = P'Pᵀ = [[0, -1], [1, 0]], w = v[2]
+        w = v[2]
+        R = np.array(((c, -s), (s, c)))
+        dq_[:, 2] += dmu[:, :2].dot(np.array((-s * v[0] + c * v[1], -c * v[0] - s * v[1])))  # ∂μ/∂phi = P'ᵀ v
+        dmu[:, :2] = dmu[:, :2].dot(R.T)  # ∂μ'/∂v = ∂μ'/∂μ Pᵀ
+        vdot = mudot.copy()
+        vdot[:2] = R.dot(mudot[:2]) + w * np.array((-v[1], v[0]))
+        for X in (dq_, dmu, dtau, K):
+            X[:2] = R.dot(X[:2])
+        K[:, :2] = K[:, :2].dot(R.T)  # K of v = P K_μ Pᵀ
+        dq_[:2, 2] += np.array(((-s, -c), (c, -s))).dot(mudot[:2])  # P' μ'
+        dmu[0, 1] -= w
+        dmu[1, 0] += w
+        dmu[0, 2] -= v[1]
+        dmu[1, 2] += v[0]
+        return ForwardDynamicsDerivatives(vdot, dq_, dmu, dtau, K)
 
     def inverse_dynamics_derivatives(
         self, q: np.ndarray, v: np.ndarray, vdot: np.ndarray, model: str = "full"

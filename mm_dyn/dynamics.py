@@ -42,9 +42,11 @@ import pinocchio as pin
 from scipy.linalg.lapack import dposv
 
 from ._validation import as_vector
+from .body_frame import BodyFrameDynamics, _as_slice, body_frame_model
 from .exceptions import InvalidArgumentError, SingularConfigurationError
 
 MODEL_VARIANTS: tuple[str, ...] = ("decoupled", "full", "no_coupling")
+_F64 = np.dtype(np.float64)
 
 
 @dataclass(frozen=True)
@@ -158,35 +160,6 @@ def _solve_inputs(S: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     return tau
 
 
-def _body_frame_model(model: pin.Model) -> pin.Model:
-    """The same tree with a ``JointModelPlanar`` base and continuous joints as 1-DOF revolute joints.
-
-    Its velocity is nu = (platform-frame x', y', phi', the other joint speeds): with
-    q' = T(phi) nu, its CRBA gives M_b = Tᵀ M T and its RNEA at zero acceleration
-    gives h_b = Tᵀ (M T' nu + C q' + g). Its configuration is (x, y, cos phi, sin phi,
-    joint angles) with no (cos, sin) pair for the other joints. Used by the fast path
-    of the full model, where F = T(phi) F(0) up to the rotation of v's base part.
-    """
-    out = pin.Model()
-    out.name = model.name + "_body"
-    out.gravity = model.gravity
-    base = out.addJoint(0, pin.JointModelPlanar(), pin.SE3.Identity(), "platform_planar")
-    out.appendBodyToJoint(base, model.inertias[1] + model.inertias[2] + model.inertias[3], pin.SE3.Identity())
-    for jid in range(4, model.njoints):
-        jm = model.joints[jid]
-        if jm.nq == 2:
-            jd = jm.createData()
-            jm.calc(jd, np.array([1.0, 0.0]))
-            axis = np.asarray(jd.S).reshape(6, -1)[3:, 0]
-            jm = pin.JointModelRevoluteUnaligned(axis / np.linalg.norm(axis))
-        parent = model.parents[jid]
-        new_parent = base if parent <= 3 else parent - 2
-        nid = out.addJoint(new_parent, jm, model.jointPlacements[jid], model.names[jid])
-        out.appendBodyToJoint(nid, model.inertias[jid], pin.SE3.Identity())
-    out.armature = np.array(model.armature, dtype=float)  # same velocity layout (nv = n)
-    return out
-
-
 class DynamicsMixin:
     """Dynamics methods of :class:`~mm_dyn.MobileManipulator`."""
 
@@ -206,41 +179,27 @@ class DynamicsMixin:
         self.platform_only_model = model0
         self._data0 = model0.createData()
         self._E_rows = self.input_indices
-        # Fast path of the full model (see _body_frame_model): nu = Ñ mu, with Ñ = F(phi = 0)
-        # constant and mu = v with its base part (if any) rotated into the platform frame.
-        # With casters (constraint not constant in the platform frame) Ñ = Ñ(β) in closed form
-        # (mm_dyn.caster_basis) and the RNEA takes the acceleration Ñ' mu; the other variants
-        # take the general path (_reduced).
+        # Fast path of the full model (mm_dyn.body_frame): the body model's KKT solve, with
+        # nu = Ñ(β) mu and mu = v with its base part (if any) rotated into the platform frame.
+        # The other variants take the general path (_reduced).
         self._fast = True
-        self._caster_basis = self.constraint.caster_basis
-        self._body_model = _body_frame_model(m)
-        self._body_data = self._body_model.createData()
-        q0 = np.zeros(self.n)
-        self._N = np.ascontiguousarray(self.constraint.basis_at(q0))
-        self._NT = np.ascontiguousarray(self._N.T)
         self._base_in_v = self.platform.independent == "base"
         self._base_inputs = bool(len(self._E_rows)) and self._E_rows[0] == 0
-        self._zeros_body = np.zeros(self._body_model.nv)
-        self._qb = np.empty(self._body_model.nq)  # work buffer of the fast path
-        self._S_body = np.ascontiguousarray(self._NT[:, self._E_rows])  # Ñᵀ E, constant
-        # K = Ñᵀ M Ñ: one matmul with kron(Ñᵀ, Ñᵀ) for small trees; for large ones with wheel
-        # speeds in v (Ñ is the identity but for its three base rows) the block structure.
-        self._kron = None
-        if self.n <= 16:
-            # [vec K; b] = W_all @ [vec M; h; tau] in one matmul, b = Ñᵀ E tau - Ñᵀ h
-            n2, nv2 = self.n * self.n, self.nv * self.nv
-            W = np.zeros((nv2 + self.nv, n2 + self.n + self.nu))
-            W[:nv2, :n2] = np.kron(self._NT, self._NT)
-            W[nv2:, n2 : n2 + self.n] = -self._NT
-            W[nv2:, n2 + self.n :] = self._S_body
-            self._kron = W
-            self._nv2 = nv2
-        only_base_dependent = set(self.constraint.dependent_indices.tolist()) <= set(range(3))
-        self._block = self._kron is None and not self._base_in_v and only_base_dependent
-        if self._caster_basis is not None:
-            self._kron, self._block = None, False
-        self._N_base = np.ascontiguousarray(self._N[:3])
-        self._N_base_T = np.ascontiguousarray(self._N_base.T)
+        cons = self.constraint
+        casters = cons.caster_basis.casters if cons.caster_basis is not None else ()
+        self._body = BodyFrameDynamics(
+            body_frame_model(m),
+            cons.basis_at(np.zeros(self.n)),
+            cons.independent_indices,
+            cons.dependent_indices,
+            casters,
+        )
+        # the platform-frame derivatives (mm_dyn.derivatives) where Ñ is constant: no casters
+        self._fast_derivatives = bool(getattr(cons, "platform_frame_constant", False)) and not casters
+        self._E_slice = _as_slice(self._E_rows)
+        self._neg_S = -self._body.N0T[:, self._E_rows]  # -Ñᵀ E (without casters: constant)
+        self._tau_b = np.zeros(self.n)  # E tau without friction, a work buffer
+        self._shapes = ((self.n,), (self.nv,), (self.nu,))
 
     # -- unreduced terms ---------------------------------------------------------------------
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
@@ -371,16 +330,17 @@ class DynamicsMixin:
             model: ``"full"``, ``"no_coupling"`` or ``"decoupled"``.
         """
         nd = np.ndarray
-        if (
-            q.__class__ is not nd
-            or v.__class__ is not nd
-            or tau.__class__ is not nd
-            or q.shape != (self.n,)
-            or v.shape != (self.nv,)
-            or tau.shape != (self.nu,)
-            or q.dtype.kind != "f"
-            or v.dtype.kind != "f"
-            or tau.dtype.kind != "f"
+        n_shape, nv_shape, nu_shape = self._shapes
+        if not (
+            q.__class__ is nd
+            and v.__class__ is nd
+            and tau.__class__ is nd
+            and q.dtype is _F64
+            and v.dtype is _F64
+            and tau.dtype is _F64
+            and q.shape == n_shape
+            and v.shape == nv_shape
+            and tau.shape == nu_shape
         ):
             q = self._check_q(q)
             v = self._check_v(v)
@@ -395,19 +355,22 @@ class DynamicsMixin:
             self._check_v(v)
             self._check_tau(tau)
             raise
-        if not math.isfinite(out @ out):
-            # NaN/inf propagate to the result: name the argument that carried them.
+        if not math.isfinite(out.dot(out)):
+            # NaN/inf propagate to the result: name the argument that carried them; with finite
+            # arguments, the reduced form's Cholesky names a singular K = Fᵀ M F.
             self._check_q(q)
             self._check_v(v)
             self._check_tau(tau)
+            if model == "full" and self._fast:
+                return self._reduced(q, v, "full").forward(tau)
         return out
 
     def _fd_full(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """Fast path of the full model: v' of K v' = S tau + C in the platform frame.
 
         With mu = P(phi)ᵀ v (v's base part rotated into the platform frame; P = I when v
-        holds wheel speeds) and nu = Ñ mu: K_mu mu' = Ñᵀ (E tau - h_b - D nu), K_mu = Ñᵀ M_b Ñ,
-        then v' = P mu' + P' mu. One CRBA, one RNEA, one Cholesky solve.
+        holds wheel speeds) and nu = Ñ mu: mu' from the body model's KKT solve
+        (:mod:`mm_dyn.body_frame`), then v' = P mu' + P' mu.
         """
         phi = q[2]
         c, s = math.cos(phi), math.sin(phi)
@@ -416,49 +379,32 @@ class DynamicsMixin:
 
     def _mudot(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, c: float, s: float):
         """(mu, nu, mu') of the body-frame fast path; see :meth:`_fd_full`."""
+        mu, nu, nudot = self._nudot(q, v, tau, c, s)
+        return mu, nu, nudot[self._body.independent]
+
+    def _nudot(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, c: float, s: float):
+        """(mu, nu, nu') of the body-frame fast path, nu' = Ñ mu' + Ñ' mu."""
         if self._base_in_v:
             mu = v.copy()
-            mu[0] = c * v[0] + s * v[1]
-            mu[1] = -s * v[0] + c * v[1]
+            x, y = v[:2].tolist()  # Python floats: cheaper than numpy scalars
+            mu[0] = c * x + s * y
+            mu[1] = -s * x + c * y
         else:
             mu = v
-        if self._base_inputs:
-            # free planar base: (F_x, F_y) are world-frame forces; the fast path works in the platform frame
-            tau = tau.copy()
-            tau[0], tau[1] = c * tau[0] + s * tau[1], -s * tau[0] + c * tau[1]
-        cb = self._caster_basis
-        if cb is None:
-            N = self._N
-            nu = N @ mu
-            acc = self._zeros_body
-        else:
-            N, nu, acc = cb.body_and_drift(q, mu)  # acc = Ñ' mu
-        qb = self._qb
-        qb[0] = q[0]
-        qb[1] = q[1]
-        qb[2] = c
-        qb[3] = s
-        qb[4:] = q[3:]
-        model, data = self._body_model, self._body_data
-        h = pin.rnea(model, data, qb, nu, acc)
-        M = pin.crba(model, data, qb)
+        body = self._body
+        nu = body.velocity(q, mu)
         if self._has_friction:
-            h = h + self._damping * nu
-        if self._kron is not None:
-            kb = self._kron @ np.concatenate((M.ravel(), h, tau))
-            K = kb[: self._nv2].reshape(self.nv, self.nv)
-            b = kb[self._nv2 :]
-        elif self._block:
-            A = M[:, 3:] + M[:, :3] @ self._N_base
-            K = A[3:] + self._N_base_T @ A[:3]
-            b = self._S_body @ tau - (h[3:] + self._N_base_T @ h[:3])
-        elif cb is not None:
-            K = N.T @ M @ N
-            b = N[self._E_rows].T @ tau - N.T @ h
+            tau_b = self._neg_damping * nu
+            tau_b[self._E_slice] += tau
         else:
-            K = self._NT @ M @ self._N
-            b = self._S_body @ tau - self._NT @ h
-        return mu, nu, _spd_solve(K, b)
+            tau_b = self._tau_b  # zero outside the input rows
+            tau_b[self._E_slice] = tau
+        if self._base_inputs:
+            # free planar base: (F_x, F_y) are world-frame forces; the body model works in the platform frame
+            tau_b = tau_b.copy()
+            fx, fy = tau_b[0], tau_b[1]
+            tau_b[0], tau_b[1] = c * fx + s * fy, -s * fx + c * fy
+        return mu, nu, body.acceleration(q, c, s, nu, tau_b)
 
     def _qdot_vdot(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q', v') of the full model at (q, v, tau): the right-hand side of the simulation."""
@@ -476,10 +422,11 @@ class DynamicsMixin:
     def _vdot_from_mudot(self, mu, mudot, c, s):
         if not self._base_in_v:
             return mudot
-        w = mu[2]  # phi' = v[2]
+        m0, m1, w = mu[:3].tolist()  # w = phi' = v[2]
+        a0, a1 = mudot[:2].tolist()
         vdot = mudot.copy()
-        vdot[0] = c * mudot[0] - s * mudot[1] + w * (-s * mu[0] - c * mu[1])
-        vdot[1] = s * mudot[0] + c * mudot[1] + w * (c * mu[0] - s * mu[1])
+        vdot[0] = c * a0 - s * a1 - w * (s * m0 + c * m1)
+        vdot[1] = s * a0 + c * a1 + w * (c * m0 - s * m1)
         return vdot
 
     def inverse_dynamics(self, q: np.ndarray, v: np.ndarray, vdot: np.ndarray, model: str = "full") -> np.ndarray:

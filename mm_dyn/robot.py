@@ -135,6 +135,7 @@ class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin, Deriva
                 "damping", value, "zero on the planar base coordinates (platform_x, platform_y, platform_yaw)"
             )
         self._damping = value.copy()
+        self._neg_damping = -self._damping  # for the fast path's E tau - D nu
         self._has_friction = bool(np.any(value != 0.0))
 
     # ---------------------------------------------------------------------------------------

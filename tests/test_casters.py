@@ -120,3 +120,39 @@ def test_wheel_free_planning_form_refuses_casters_instead_of_ignoring_them():
         robot.no_slip_matrix(robot.neutral())
     with pytest.raises(mm_dyn.PlatformError, match="casters"):
         robot.kinematic_indices  # noqa: B018
+
+
+@pytest.mark.parametrize("name", ["caster_2dof", "tiago_dual"])
+def test_caster_rows_are_affine_in_the_swivel_angle(name):
+    """G(β) = G0 + cos(σβ) Gc + sin(σβ) Gs and its β-derivative, against the product/quotient-rule form."""
+    from .test_wheels import build
+
+    robot = build(name)
+    rng = np.random.default_rng(11)
+    for g in robot.constraint.caster_basis.casters:
+        G0, Gc, Gs = g.affine()
+        for beta in rng.uniform(-2 * np.pi, 2 * np.pi, 20):
+            G, dG = g.rows(beta)
+            sb = g.sign * beta
+            np.testing.assert_allclose(G0 + np.cos(sb) * Gc + np.sin(sb) * Gs, G, atol=1e-12)
+            np.testing.assert_allclose(g.sign * (np.cos(sb) * Gs - np.sin(sb) * Gc), dG, atol=1e-12)
+        # and the derivative against a central difference of rows()
+        h = 1e-6
+        beta = rng.uniform(-np.pi, np.pi)
+        fd = (g.rows(beta + h)[0] - g.rows(beta - h)[0]) / (2 * h)
+        np.testing.assert_allclose(g.rows(beta)[1], fd, atol=1e-7)
+
+
+@pytest.mark.parametrize("name", ["caster_2dof", "tiago_dual"])
+def test_platform_frame_kkt_solve_equals_the_reduced_form_with_casters(name):
+    """forward_dynamics (Pinocchio's KKT solve on the platform-frame model) against K v' = S τ + C."""
+    from .test_wheels import build
+
+    robot = build(name)
+    rng = np.random.default_rng(12)
+    for _ in range(10):
+        q = robot.random_configuration(rng)
+        v = rng.normal(size=robot.nv)
+        tau = rng.normal(size=robot.nu)
+        ref = robot.reduced_dynamics(q, v).forward(tau)
+        np.testing.assert_allclose(robot.forward_dynamics(q, v, tau), ref, rtol=1e-10, atol=1e-10 * np.abs(ref).max())

@@ -231,3 +231,14 @@ def test_refresh_after_editing_the_model():
         robot.forward_dynamics(q, v, tau), robot.reduced_dynamics(q, v).forward(tau), rtol=1e-10, atol=1e-10
     )
     assert robot.mass_matrix(q)[robot.index("wheel1_joint"), robot.index("wheel1_joint")] > 0.01
+
+
+def test_massless_link_is_named_as_a_singular_reduced_inertia():
+    """The fast path's KKT solve meets a singular M: the error names K, not NaN in the result."""
+    robot = make_robot("planar_2dof")
+    robot.model.inertias[robot.model.getJointId("joint2")] = pin.Inertia.Zero()
+    robot.model.armature[:] = 0.0
+    robot.refresh()
+    q, v = robot.neutral(), np.ones(robot.nv)
+    with pytest.raises(mm_dyn.SingularConfigurationError, match="K = Fᵀ M F"):
+        robot.forward_dynamics(q, v, np.zeros(robot.nu))

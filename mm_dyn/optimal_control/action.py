@@ -167,11 +167,8 @@ class IntegratedReducedModel(crocoddyl.ActionModelAbstract):
         variant = self.differential.variant
         if self.differential._general:
             return self._f_jac_general(q, v, u)
-        if variant == "full":
-            d, qdot, F, dFv = r._fd_derivatives_full(q, v, u)
-        else:
-            d = r._fd_derivatives(q, v, u, variant)
-            F, _, _, qdot, _, dFv = r._kinematic_terms(q, v)
+        d = r._fd_derivatives(q, v, u, variant)
+        F, _, _, qdot, _, dFv = r._kinematic_terms(q, v)
         nx = n + r.nv
         A = np.zeros((nx, nx))
         A[:n, 2] = dFv

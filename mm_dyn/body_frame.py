@@ -1,0 +1,175 @@
+"""The full model's forward dynamics in the platform frame, by Pinocchio's constrained (KKT) solve.
+
+The body model (:func:`body_frame_model`) is the same tree with a planar base
+joint, whose velocity ν = (x'_b, y'_b, φ', the joint speeds) holds the base
+rates in the platform frame. There the wheels' constraint does not depend on
+the heading, ν = Ñ(β) μ with μ = v (v's base part, if any, rotated into the
+platform frame), and Ñ(β) depends on the caster swivel angles β alone (constant
+without casters; :mod:`mm_dyn.caster_basis`). Written on the coordinate
+partition of q' (dependent rows d, independent rows i, Ñ_i = I):
+
+.. math::
+    A(\\beta)\\,\\nu = 0, \\quad A = E_d^T - \\tilde N_d(\\beta)\\, E_i^T, \\quad
+    A\\,\\dot\\nu = \\tilde N_d'\\,\\mu
+
+and the dynamics of the body model with the constraint forces Aᵀλ is the KKT system
+
+.. math::
+    \\begin{bmatrix} M_b & A^T \\\\ A & 0 \\end{bmatrix}
+    \\begin{bmatrix} \\dot\\nu \\\\ -\\lambda \\end{bmatrix} =
+    \\begin{bmatrix} E\\tau - D\\nu - h_b(q_b, \\nu) \\\\ \\tilde N_d'\\mu \\end{bmatrix},
+    \\qquad \\dot\\mu = \\dot\\nu_i
+
+which :func:`pinocchio.forwardDynamics` solves in C++ after one CRBA and one
+RNEA (Cholesky of M_b, then of A M_b⁻¹ Aᵀ). It is the reduced model
+K μ' = Ñᵀ(E τ - D ν - h_b - M_b Ñ'μ) of Eq. (11) solved another way: both give
+the same μ' (checked in the tests against the reduced form and against the
+Lagrange-multiplier form written from each wheel's contact geometry).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from .caster_basis import CasterGeometry
+
+
+def body_frame_model(model: pin.Model) -> pin.Model:
+    """The same tree with a ``JointModelPlanar`` base and continuous joints as 1-DOF revolute joints.
+
+    Its velocity is nu = (platform-frame x', y', phi', the other joint speeds): with
+    q' = T(phi) nu, its CRBA gives M_b = Tᵀ M T and its RNEA at zero acceleration
+    gives h_b = Tᵀ (M T' nu + C q' + g). Its configuration is (x, y, cos phi, sin phi,
+    joint angles) with no (cos, sin) pair for the other joints.
+    """
+    out = pin.Model()
+    out.name = model.name + "_body"
+    out.gravity = model.gravity
+    base = out.addJoint(0, pin.JointModelPlanar(), pin.SE3.Identity(), "platform_planar")
+    out.appendBodyToJoint(base, model.inertias[1] + model.inertias[2] + model.inertias[3], pin.SE3.Identity())
+    for jid in range(4, model.njoints):
+        jm = model.joints[jid]
+        if jm.nq == 2:
+            jd = jm.createData()
+            jm.calc(jd, np.array([1.0, 0.0]))
+            axis = np.asarray(jd.S).reshape(6, -1)[3:, 0]
+            jm = pin.JointModelRevoluteUnaligned(axis / np.linalg.norm(axis))
+        parent = model.parents[jid]
+        new_parent = base if parent <= 3 else parent - 2
+        nid = out.addJoint(new_parent, jm, model.jointPlacements[jid], model.names[jid])
+        out.appendBodyToJoint(nid, model.inertias[jid], pin.SE3.Identity())
+    out.armature = np.array(model.armature, dtype=float)  # same velocity layout (nv = n)
+    return out
+
+
+def _as_slice(idx: np.ndarray) -> slice | np.ndarray:
+    """A slice for consecutive indices (a view, cheaper than fancy indexing), else the indices."""
+    if len(idx) and np.array_equal(idx, np.arange(idx[0], idx[0] + len(idx))):
+        return slice(int(idx[0]), int(idx[0]) + len(idx))
+    return idx
+
+
+class BodyFrameDynamics:
+    """μ' of the full model from Pinocchio's KKT solve on the body model (see the module docstring).
+
+    Args:
+        model: The body model (:func:`body_frame_model`), nq_b = n + 1, nv_b = n.
+        N0: Ñ at β = 0, shape (n, nv) (its caster rows are recomputed per call).
+        independent: Indices i of v's coordinates in q', shape (nv,).
+        dependent: The other indices d, shape (n - nv,).
+        casters: Each caster's :class:`~mm_dyn.caster_basis.CasterGeometry` (empty without).
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        N0: np.ndarray,
+        independent: np.ndarray,
+        dependent: np.ndarray,
+        casters: tuple[CasterGeometry, ...] = (),
+    ) -> None:
+        n = N0.shape[0]
+        self.model = model
+        self.data = model.createData()
+        self.N0 = np.ascontiguousarray(N0)
+        self.N0T = np.ascontiguousarray(N0.T)
+        self.independent = _as_slice(np.asarray(independent, dtype=int))
+        dependent = np.asarray(dependent, dtype=int)
+        dep_slice = _as_slice(dependent)
+        self._blocks = None
+        # on large trees (TIAGo) the two block products beat one product with Ñ_i = I inside it
+        if n > 24 and isinstance(self.independent, slice) and isinstance(dep_slice, slice):
+            self._blocks = (self.independent, dep_slice, np.ascontiguousarray(N0[dep_slice]))
+        self.casters = tuple(casters)
+        caster_rows = np.array([i for g in self.casters for i in (g.swivel_index, g.wheel_index)], dtype=int)
+        # rows of A: every dependent coordinate, the casters' last (their block is rewritten per call)
+        dependent = np.concatenate([np.setdiff1d(dependent, caster_rows), caster_rows]).astype(int)
+        A = np.zeros((len(dependent), n))
+        A[np.arange(len(dependent)), dependent] = 1.0
+        A[:, independent] -= N0[dependent]
+        k2 = len(caster_rows)
+        if k2:
+            # a caster's rows: ν_c - G_c(β) ν_b = 0, with G_c in the base columns (written per call)
+            A[-k2:] = 0.0
+            A[np.arange(len(dependent) - k2, len(dependent)), caster_rows] = 1.0
+        # Fortran order: Pinocchio takes Eigen's column-major layout without a transposed copy.
+        self.A = np.asfortranarray(A)
+        self.gamma = np.zeros(len(dependent))  # constraint drift, A ν' + γ = 0
+        self.qb = np.empty(model.nq)  # (x, y, cos phi, sin phi, the joint angles)
+        if k2:
+            # Ñ's rows of caster c are G_c(β_c) ν_b with G_c affine in (cos σβ_c, sin σβ_c)
+            # (CasterGeometry.affine): G = G0 + cos ⊙ Gc + sin ⊙ Gs, every caster at once.
+            parts = [g.affine() for g in self.casters]
+            self._G0, self._Gc, self._Gs = (np.vstack([p[j] for p in parts]) for j in range(3))  # each (2k, 3)
+            self._G_all = np.vstack([self._G0, self._Gc, self._Gs])  # (6k, 3)
+            self._swivel2 = np.repeat([g.swivel_index for g in self.casters], 2)
+            self._sign2 = np.repeat([g.sign for g in self.casters], 2)
+            self._caster_rows = _as_slice(caster_rows)
+            self._caster_A = slice(len(dependent) - k2, len(dependent))
+            self._k2 = k2
+            self._swivel_of_row = np.repeat(np.arange(0, k2, 2), 2)  # β'_c = ν[swivel_c] = (G ν_b)[2c]
+
+    def body_configuration(self, q: np.ndarray, c: float, s: float) -> np.ndarray:
+        """q_b = (x, y, cos phi, sin phi, q[3:]), shape (n + 1,) (a work buffer, overwritten per call)."""
+        qb = self.qb
+        qb[4:] = q[3:]
+        qb[0] = q[0]
+        qb[1] = q[1]
+        qb[2] = c
+        qb[3] = s
+        return qb
+
+    def velocity(self, q: np.ndarray, mu: np.ndarray) -> np.ndarray:
+        """ν = Ñ(β) μ, shape (n,); with casters it also writes A(β) and γ for :meth:`acceleration`."""
+        if self._blocks is None:
+            nu = self.N0.dot(mu)  # ndarray.dot: a third of the overhead of `@` on small arrays
+        else:  # Ñ_i = I: ν_i = μ and ν_d = Ñ_d μ (a smaller product)
+            ind, dep, N_dep = self._blocks
+            nu = np.empty(self.N0.shape[0])
+            nu[ind] = mu
+            nu[dep] = N_dep.dot(mu)
+        if self.casters:
+            k2 = self._k2
+            beta = self._sign2 * q[self._swivel2]
+            cos, sin = np.cos(beta), np.sin(beta)
+            h = self._G_all.dot(nu[:3])  # (G0, Gc, Gs) ν_b
+            hc, hs = h[k2 : 2 * k2], h[2 * k2 :]
+            Gn = h[:k2] + cos * hc + sin * hs  # G(β) ν_b: the swivel and wheel rates
+            nu[self._caster_rows] = Gn
+            self.A[self._caster_A, :3] = -(self._G0 + cos[:, None] * self._Gc + sin[:, None] * self._Gs)
+            # γ = -Ñ'_d μ = -β' ∂G/∂β ν_b, ∂G/∂β = σ (cos Gs - sin Gc)
+            self.gamma[self._caster_A] = (Gn[self._swivel_of_row] * self._sign2) * (sin * hc - cos * hs)
+        return nu
+
+    def acceleration(self, q: np.ndarray, c: float, s: float, nu: np.ndarray, tau_b: np.ndarray) -> np.ndarray:
+        """ν' of the KKT system at (q, ν) under the generalised forces τ_b = E τ - D ν, shape (n,).
+
+        Args:
+            q: Minimal coordinates, shape (n,); ``c``, ``s``: cos and sin of its heading.
+            nu: ν from :meth:`velocity` at the same q (which writes the caster rows of A and γ).
+            tau_b: Generalised forces on the body model, shape (n,).
+        """
+        # one call: Pinocchio's CRBA, RNEA and the two Cholesky factorisations
+        qb = self.body_configuration(q, c, s)
+        return pin.forwardDynamics(self.model, self.data, qb, nu, tau_b, self.A, self.gamma)
