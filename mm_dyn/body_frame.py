@@ -94,6 +94,7 @@ class BodyFrameDynamics:
         self.data = model.createData()
         self.N0 = np.ascontiguousarray(N0)
         self.N0T = np.ascontiguousarray(N0.T)
+        self.neg_N0T = -self.N0T
         self.independent = _as_slice(np.asarray(independent, dtype=int))
         dependent = np.asarray(dependent, dtype=int)
         dep_slice = _as_slice(dependent)
@@ -117,14 +118,23 @@ class BodyFrameDynamics:
         self.A = np.asfortranarray(A)
         self.gamma = np.zeros(len(dependent))  # constraint drift, A ν' + γ = 0
         self.qb = np.empty(model.nq)  # (x, y, cos phi, sin phi, the joint angles)
+        self._q_rest = np.r_[0, 1, 3:n]
+        self._qb_rest = np.r_[0, 1, 4 : n + 1]
         if k2:
-            # Ñ's rows of caster c are G_c(β_c) ν_b with G_c affine in (cos σβ_c, sin σβ_c)
-            # (CasterGeometry.affine): G = G0 + cos ⊙ Gc + sin ⊙ Gs, every caster at once.
+            # Ñ's rows of caster c are G_c(β_c) ν_b with G_c affine in (cos β_c, sin β_c)
+            # (CasterGeometry.affine, with σ folded in): vec G = W t(β), ∂(vec G)/∂β = W t'(β),
+            # t = (1, cos β, sin β) and t' = (0, -sin β, cos β) per row, every caster at once.
             parts = [g.affine() for g in self.casters]
-            self._G0, self._Gc, self._Gs = (np.vstack([p[j] for p in parts]) for j in range(3))  # each (2k, 3)
-            self._G_all = np.vstack([self._G0, self._Gc, self._Gs])  # (6k, 3)
+            rows_of = np.repeat(np.arange(len(parts)), 2)
+            W = np.zeros((k2, 3, 1 + 2 * k2))
+            for r, c in enumerate(rows_of):
+                G0, Gc, Gs = parts[c]
+                W[r, :, 0] = G0[r % 2]
+                W[r, :, 1 + r] = Gc[r % 2]
+                W[r, :, 1 + k2 + r] = self.casters[c].sign * Gs[r % 2]  # sin(σβ) = σ sin β
+            self._W = W.reshape(3 * k2, 1 + 2 * k2)
+            self._one, self._zero = np.ones(1), np.zeros(1)
             self._swivel2 = np.repeat([g.swivel_index for g in self.casters], 2)
-            self._sign2 = np.repeat([g.sign for g in self.casters], 2)
             self._caster_rows = _as_slice(caster_rows)
             self._caster_A = slice(len(dependent) - k2, len(dependent))
             self._k2 = k2
@@ -133,9 +143,7 @@ class BodyFrameDynamics:
     def body_configuration(self, q: np.ndarray, c: float, s: float) -> np.ndarray:
         """q_b = (x, y, cos phi, sin phi, q[3:]), shape (n + 1,) (a work buffer, overwritten per call)."""
         qb = self.qb
-        qb[4:] = q[3:]
-        qb[0] = q[0]
-        qb[1] = q[1]
+        qb[self._qb_rest] = q[self._q_rest]  # two index arrays: cheaper than a slice and two scalars
         qb[2] = c
         qb[3] = s
         return qb
@@ -151,15 +159,20 @@ class BodyFrameDynamics:
             nu[dep] = N_dep.dot(mu)
         if self.casters:
             k2 = self._k2
-            beta = self._sign2 * q[self._swivel2]
+            beta = q[self._swivel2]
             cos, sin = np.cos(beta), np.sin(beta)
-            h = self._G_all.dot(nu[:3])  # (G0, Gc, Gs) ν_b
-            hc, hs = h[k2 : 2 * k2], h[2 * k2 :]
-            Gn = h[:k2] + cos * hc + sin * hs  # G(β) ν_b: the swivel and wheel rates
+            W = self._W
+            G = W.dot(np.concatenate((self._one, cos, sin))).reshape(k2, 3)
+            dG = W.dot(np.concatenate((self._zero, -sin, cos))).reshape(k2, 3)  # ∂G/∂β
+            nu_b = nu[:3]
+            Gn = G.dot(nu_b)  # the swivel and wheel rates
             nu[self._caster_rows] = Gn
-            self.A[self._caster_A, :3] = -(self._G0 + cos[:, None] * self._Gc + sin[:, None] * self._Gs)
-            # γ = -Ñ'_d μ = -β' ∂G/∂β ν_b, ∂G/∂β = σ (cos Gs - sin Gc)
-            self.gamma[self._caster_A] = (Gn[self._swivel_of_row] * self._sign2) * (sin * hc - cos * hs)
+            rows = self._caster_A
+            np.negative(G, out=self.A[rows, :3])  # A's caster rows: ν_c - G ν_b
+            # γ = -Ñ'_d μ = -β' ∂G/∂β ν_b
+            gamma = self.gamma[rows]
+            np.multiply(Gn[self._swivel_of_row], dG.dot(nu_b), out=gamma)
+            np.negative(gamma, out=gamma)
         return nu
 
     def acceleration(self, q: np.ndarray, c: float, s: float, nu: np.ndarray, tau_b: np.ndarray) -> np.ndarray:
@@ -171,5 +184,8 @@ class BodyFrameDynamics:
             tau_b: Generalised forces on the body model, shape (n,).
         """
         # one call: Pinocchio's CRBA, RNEA and the two Cholesky factorisations
-        qb = self.body_configuration(q, c, s)
+        qb = self.qb
+        qb[self._qb_rest] = q[self._q_rest]  # body_configuration(), inline: called per step
+        qb[2] = c
+        qb[3] = s
         return pin.forwardDynamics(self.model, self.data, qb, nu, tau_b, self.A, self.gamma)

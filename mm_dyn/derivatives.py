@@ -41,7 +41,7 @@ import numpy as np
 import pinocchio as pin
 
 from .constraints import PlatformConstraint
-from .dynamics import _spd_solve
+from .dynamics import _spd_solve, _spd_solve_in_place
 from .exceptions import MmDynError
 from .general_derivatives import forward_derivatives as _forward_general
 from .general_derivatives import inverse_derivatives as _inverse_general
@@ -64,7 +64,7 @@ class DerivativesNotAvailableError(MmDynError, NotImplementedError):
         super().__init__(f"analytic dynamics derivatives are not available for robot {robot!r}: {reason}")
 
 
-@dataclass(frozen=True)
+@dataclass  # not frozen: a frozen dataclass's __init__ costs a microsecond per call here
 class ForwardDynamicsDerivatives:
     """v' = f(q, v, τ) of K v' = S τ + C and its partial derivatives, at one state.
 
@@ -311,29 +311,30 @@ class DerivativesMixin:
         c, s = math.cos(q[2]), math.sin(q[2])
         _, nu, nudot = self._nudot(q, v, tau, c, s)
         body = self._body
-        N, NT = body.N0, body.N0T
+        N, negNT = body.N0, body.neg_N0T
         dq, dnu, M = pin.computeRNEADerivatives(body.model, body.data, body.qb, nu, nudot)  # views of data
         n, nv, nu_ = self.n, self.nv, self.nu
-        K = NT.dot(M.dot(N))
+        K = body.N0T.dot(M.dot(N))
         dnuN = dnu.dot(N)
         if self._has_friction:
             dnuN += self._damping[:, None] * N
-        rhs = np.empty((nv, n + nv + nu_))
-        rhs[:, :n] = NT.dot(dq)
-        rhs[:, :2] = rhs[:, :2].dot(np.array(((c, s), (-s, c))))  # platform-frame tangent to world (x, y)
-        rhs[:, n : n + nv] = NT.dot(dnuN)
+        # the right-hand sides with their sign: -Ñᵀ ∂ID/∂q_b, -Ñᵀ (∂ID/∂ν + D) Ñ, Ñᵀ ∂τ_b/∂τ
+        sol = np.empty((nv, n + nv + nu_), order="F")  # LAPACK's layout: dposv solves in place, no copy
+        sol[:, :n] = negNT.dot(dq)
+        if dq[:, :2].any():  # platform-frame tangent to world (x, y); ∂ID/∂(x, y) is zero in uniform gravity
+            sol[:, :2] = sol[:, :2].dot(np.array(((c, s), (-s, c))))
+        sol[:, n : n + nv] = negNT.dot(dnuN)
         if self._base_inputs:
             # τ_b[:2] = Rᵀ(phi) (F_x, F_y): ∂τ_b/∂phi = (τ_b[1], -τ_b[0]) and ∂τ_b/∂τ turns with phi
             Eb = np.zeros((n, nu_))
             Eb[self._E_rows, np.arange(nu_)] = 1.0
             Eb[:2] = np.array(((c, s), (-s, c))).dot(Eb[:2])
-            rhs[:, n + nv :] = -NT.dot(Eb)
+            sol[:, n + nv :] = body.N0T.dot(Eb)
             fx, fy = tau[0], tau[1]
-            rhs[:, 2] -= NT[:, 0] * (-s * fx + c * fy) - NT[:, 1] * (c * fx + s * fy)
+            sol[:, 2] -= negNT[:, 0] * (-s * fx + c * fy) - negNT[:, 1] * (c * fx + s * fy)
         else:
-            rhs[:, n + nv :] = self._neg_S  # -Ñᵀ E
-        sol = _spd_solve(K, rhs)
-        np.negative(sol, out=sol)  # [∂μ'/∂q, ∂μ'/∂μ, ∂μ'/∂τ]
+            sol[:, n + nv :] = self._S_b
+        _spd_solve_in_place(K, sol)  # [∂μ'/∂q, ∂μ'/∂μ, ∂μ'/∂τ]
         dq_, dmu, dtau = sol[:, :n], sol[:, n : n + nv], sol[:, n + nv :]
         mudot = nudot[body.independent]
         if not self._base_in_v:

@@ -145,6 +145,14 @@ def _spd_solve(K: np.ndarray, b: np.ndarray) -> np.ndarray:
     return x
 
 
+def _spd_solve_in_place(K: np.ndarray, b: np.ndarray) -> None:
+    """b ← K⁻¹ b for a symmetric positive definite K and a Fortran-ordered b (no copy of b)."""
+    # K is symmetric: its transpose is the Fortran-ordered view LAPACK takes without a copy
+    _, _, info = dposv(K.T, b, overwrite_a=False, overwrite_b=True)
+    if info != 0:
+        _spd_solve(K, b)  # raises the named error
+
+
 def _solve_inputs(S: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     if S.shape[0] == S.shape[1]:
         try:
@@ -197,7 +205,7 @@ class DynamicsMixin:
         # the platform-frame derivatives (mm_dyn.derivatives) where Ñ is constant: no casters
         self._fast_derivatives = bool(getattr(cons, "platform_frame_constant", False)) and not casters
         self._E_slice = _as_slice(self._E_rows)
-        self._neg_S = -self._body.N0T[:, self._E_rows]  # -Ñᵀ E (without casters: constant)
+        self._S_b = np.ascontiguousarray(self._body.N0T[:, self._E_rows])  # Ñᵀ E (without casters: constant)
         self._tau_b = np.zeros(self.n)  # E tau without friction, a work buffer
         self._shapes = ((self.n,), (self.nv,), (self.nu,))
 
@@ -397,7 +405,7 @@ class DynamicsMixin:
             tau_b = self._neg_damping * nu
             tau_b[self._E_slice] += tau
         else:
-            tau_b = self._tau_b  # zero outside the input rows
+            tau_b = self._tau_b  # only its input rows are ever written: zero elsewhere
             tau_b[self._E_slice] = tau
         if self._base_inputs:
             # free planar base: (F_x, F_y) are world-frame forces; the body model works in the platform frame
