@@ -95,6 +95,7 @@ class BodyFrameDynamics:
         self.N0 = np.ascontiguousarray(N0)
         self.N0T = np.ascontiguousarray(N0.T)
         self.neg_N0T = -self.N0T
+        self.neg_N0 = -self.N0
         self.independent = _as_slice(np.asarray(independent, dtype=int))
         dependent = np.asarray(dependent, dtype=int)
         dep_slice = _as_slice(dependent)

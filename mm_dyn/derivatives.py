@@ -318,22 +318,20 @@ class DerivativesMixin:
         dnuN = dnu.dot(N)
         if self._has_friction:
             dnuN += self._damping[:, None] * N
-        # the right-hand sides with their sign: -Ñᵀ ∂ID/∂q_b, -Ñᵀ (∂ID/∂ν + D) Ñ, Ñᵀ ∂τ_b/∂τ
-        sol = np.empty((nv, n + nv + nu_), order="F")  # LAPACK's layout: dposv solves in place, no copy
-        sol[:, :n] = negNT.dot(dq)
-        if dq[:, :2].any():  # platform-frame tangent to world (x, y); ∂ID/∂(x, y) is zero in uniform gravity
-            sol[:, :2] = sol[:, :2].dot(np.array(((c, s), (-s, c))))
-        sol[:, n : n + nv] = negNT.dot(dnuN)
+        # the right-hand sides [-Ñᵀ ∂ID/∂q_b, -Ñᵀ (∂ID/∂ν + D) Ñ, Ñᵀ ∂τ_b/∂τ], built transposed as one
+        # product (C order); their transpose is the Fortran-ordered array dposv solves in place. q_b's
+        # base columns need no turn to the world frame: ∂ID/∂(x_b, y_b) is zero (the dynamics do not
+        # depend on where the platform is, in uniform gravity).
         if self._base_inputs:
-            # τ_b[:2] = Rᵀ(phi) (F_x, F_y): ∂τ_b/∂phi = (τ_b[1], -τ_b[0]) and ∂τ_b/∂τ turns with phi
+            # τ_b[:2] = Rᵀ(phi) (F_x, F_y): ∂τ_b/∂τ turns with phi, and ∂τ_b/∂phi = (τ_b[1], -τ_b[0])
             Eb = np.zeros((n, nu_))
             Eb[self._E_rows, np.arange(nu_)] = 1.0
             Eb[:2] = np.array(((c, s), (-s, c))).dot(Eb[:2])
-            sol[:, n + nv :] = body.N0T.dot(Eb)
+            sol = np.concatenate((dq.T, dnuN.T, -Eb.T)).dot(body.neg_N0).T
             fx, fy = tau[0], tau[1]
             sol[:, 2] -= negNT[:, 0] * (-s * fx + c * fy) - negNT[:, 1] * (c * fx + s * fy)
         else:
-            sol[:, n + nv :] = self._S_b
+            sol = np.concatenate((dq.T, dnuN.T, self._neg_Et)).dot(body.neg_N0).T
         _spd_solve_in_place(K, sol)  # [∂μ'/∂q, ∂μ'/∂μ, ∂μ'/∂τ]
         dq_, dmu, dtau = sol[:, :n], sol[:, n : n + nv], sol[:, n + nv :]
         mudot = nudot[body.independent]

@@ -205,7 +205,9 @@ class DynamicsMixin:
         # the platform-frame derivatives (mm_dyn.derivatives) where Ñ is constant: no casters
         self._fast_derivatives = bool(getattr(cons, "platform_frame_constant", False)) and not casters
         self._E_slice = _as_slice(self._E_rows)
-        self._S_b = np.ascontiguousarray(self._body.N0T[:, self._E_rows])  # Ñᵀ E (without casters: constant)
+        self._plain = not (self._base_in_v or self._base_inputs or casters or self._body._blocks is not None)
+        self._neg_Et = np.zeros((self.nu, self.n))  # -Eᵀ, for the derivatives' -Eᵀ (-Ñ) = (Ñᵀ E)ᵀ
+        self._neg_Et[np.arange(self.nu), self._E_rows] = -1.0
         self._tau_b = np.zeros(self.n)  # E tau without friction, a work buffer
         self._shapes = ((self.n,), (self.nv,), (self.nu,))
 
@@ -382,6 +384,17 @@ class DynamicsMixin:
         """
         phi = q[2]
         c, s = math.cos(phi), math.sin(phi)
+        if self._plain:  # v without base rates, no casters, no base inputs: _nudot inline (called per step)
+            body = self._body
+            if self._has_friction:
+                nu = body.N0.dot(v)
+                tau_b = self._neg_damping * nu
+                tau_b[self._E_slice] += tau
+            else:
+                nu = body.N0.dot(v)
+                tau_b = self._tau_b  # only its input rows are ever written: zero elsewhere
+                tau_b[self._E_slice] = tau
+            return body.acceleration(q, c, s, nu, tau_b)[body.independent]
         mu, _, mudot = self._mudot(q, v, tau, c, s)
         return self._vdot_from_mudot(mu, mudot, c, s)
 

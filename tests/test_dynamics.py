@@ -235,7 +235,7 @@ def test_refresh_after_editing_the_model():
 
 def test_massless_link_is_named_as_a_singular_reduced_inertia():
     """The fast path's KKT solve meets a singular M: the error names K, not NaN in the result."""
-    robot = make_robot("planar_2dof")
+    robot = mm_dyn.load("planar_2dof")  # its own copy: the model is edited
     robot.model.inertias[robot.model.getJointId("joint2")] = pin.Inertia.Zero()
     robot.model.armature[:] = 0.0
     robot.refresh()
