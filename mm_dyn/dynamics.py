@@ -30,6 +30,10 @@ Model variants (``model=`` everywhere):
 - ``"no_coupling"``: D_p, D_m, C_p2 and C_m2 dropped;
 - ``"decoupled"``: as ``"no_coupling"``, and the platform block (M_p, C_p1, its
   gravity) computed as if the platform carried no arm.
+
+``forward_dynamics`` of the full model solves the same dynamics another way, as
+Pinocchio's KKT system on a platform-frame copy of the tree (:mod:`mm_dyn.body_frame`);
+``reduced_dynamics`` keeps the K, S, C of Eq. (11) for every variant.
 """
 
 from __future__ import annotations

@@ -9,24 +9,12 @@ import mm_dyn
 from mm_dyn.derivatives import DerivativesNotAvailableError
 
 from .conftest import make_robot, random_state
+from .derivative_checks import VARIANTS, worst_forward_derivative_error
+from .derivative_checks import central as _central
+from .derivative_checks import rel as _rel
 
 ROBOTS = ("planar_2dof", "omni_3dof", "omni_3dof_real", "omni_platform", "free_base", "tiago", "omni_ur5")
-VARIANTS = ("full", "no_coupling", "decoupled")
 N_STATES = 100
-
-
-def _central(f, x, h):
-    """Central finite-difference Jacobian of f at x, one column per entry of x."""
-    cols = []
-    for i in range(len(x)):
-        e = np.zeros(len(x))
-        e[i] = h
-        cols.append((f(x + e) - f(x - e)) / (2 * h))
-    return np.array(cols).T
-
-
-def _rel(a, b):
-    return np.linalg.norm(a - b) / np.linalg.norm(b)
 
 
 @pytest.mark.parametrize("name", ROBOTS)
@@ -36,18 +24,7 @@ def test_forward_derivatives_match_central_differences(name):
     The model variant cycles over the states (34 full, 33 each partial model).
     """
     robot = make_robot(name)
-    rng = np.random.default_rng(7)
-    h = 1e-6
-    worst = 0.0
-    for i in range(N_STATES):
-        variant = VARIANTS[i % 3]
-        q, v, tau = random_state(robot, rng)
-        d = robot.forward_dynamics_derivatives(q, v, tau, model=variant)
-        np.testing.assert_allclose(d.vdot, robot.forward_dynamics(q, v, tau, model=variant), rtol=1e-10, atol=1e-10)
-        Jq = _central(lambda x, v=v, tau=tau, m=variant, fd=robot.forward_dynamics: fd(x, v, tau, model=m), q, h)
-        Jv = _central(lambda x, q=q, tau=tau, m=variant, fd=robot.forward_dynamics: fd(q, x, tau, model=m), v, h)
-        Jt = _central(lambda x, q=q, v=v, m=variant, fd=robot.forward_dynamics: fd(q, v, x, model=m), tau, h)
-        worst = max(worst, _rel(d.dvdot_dq, Jq), _rel(d.dvdot_dv, Jv), _rel(d.dvdot_dtau, Jt))
+    worst = worst_forward_derivative_error(robot, np.random.default_rng(7), N_STATES)
     assert worst < 1e-6, worst
 
 

@@ -9,7 +9,9 @@ import mm_dyn
 from mm_dyn.general_derivatives import basis_jet, forward_derivatives
 
 from .conftest import make_robot, random_state
-from .test_derivatives import VARIANTS, _central, _rel
+from .derivative_checks import VARIANTS, worst_forward_derivative_error
+from .derivative_checks import central as _central
+from .derivative_checks import rel as _rel
 from .test_wheels import build
 
 
@@ -70,18 +72,7 @@ def test_forward_derivatives_with_casters(name):
     """∂v'/∂(q, v, τ) within 1e-6 (relative, Frobenius) at random swivel angles; the variant cycles."""
     robot = _robot(name)
     assert not robot.constraint.platform_frame_constant
-    rng = np.random.default_rng(9)
-    fd = robot.forward_dynamics
-    worst = 0.0
-    for i in range(N_STATES[name]):
-        variant = VARIANTS[i % 3]
-        q, v, tau = random_state(robot, rng)
-        d = robot.forward_dynamics_derivatives(q, v, tau, model=variant)
-        np.testing.assert_allclose(d.vdot, fd(q, v, tau, model=variant), rtol=1e-9, atol=1e-9)
-        Jq = _central(lambda x, v=v, tau=tau, m=variant: fd(x, v, tau, model=m), q, 1e-6)
-        Jv = _central(lambda x, q=q, tau=tau, m=variant: fd(q, x, tau, model=m), v, 1e-6)
-        Jt = _central(lambda x, q=q, v=v, m=variant: fd(q, v, x, model=m), tau, 1e-6)
-        worst = max(worst, _rel(d.dvdot_dq, Jq), _rel(d.dvdot_dv, Jv), _rel(d.dvdot_dtau, Jt))
+    worst = worst_forward_derivative_error(robot, np.random.default_rng(9), N_STATES[name], vdot_tol=1e-9)
     assert worst < 1e-6, worst
 
 

@@ -6,19 +6,13 @@ import numpy as np
 import pytest
 
 from .conftest import random_state
-from .test_derivatives import VARIANTS, _central, _rel
+from .derivative_checks import VARIANTS, worst_forward_derivative_error
+from .derivative_checks import central as _central
+from .derivative_checks import rel as _rel
 from .test_wheels import build
 
 #: states per robot (the variant cycles over them); TIAGo Pro (n = 36) is slower per state
 N_STATES = {"mecanum_5dof": 100, "tiago_pro": 100}
-
-
-def _fd_jacobians(robot, q, v, tau, variant, h=1e-6):
-    fd = robot.forward_dynamics
-    Jq = _central(lambda x: fd(x, v, tau, model=variant), q, h)
-    Jv = _central(lambda x: fd(q, x, tau, model=variant), v, h)
-    Jt = _central(lambda x: fd(q, v, x, model=variant), tau, h)
-    return Jq, Jv, Jt
 
 
 @pytest.mark.parametrize("name", ["mecanum_5dof", "tiago_pro"])
@@ -27,15 +21,7 @@ def test_forward_derivatives_of_platform_frame_constant_robots(name):
     robot = build(name)
     assert robot.constraint.platform_frame_constant
     assert {w.kind for w in robot.wheels} == {"swedish"}
-    rng = np.random.default_rng(5)
-    worst = 0.0
-    for i in range(N_STATES[name]):
-        variant = VARIANTS[i % 3]
-        q, v, tau = random_state(robot, rng)
-        d = robot.forward_dynamics_derivatives(q, v, tau, model=variant)
-        np.testing.assert_allclose(d.vdot, robot.forward_dynamics(q, v, tau, model=variant), rtol=1e-10, atol=1e-10)
-        Jq, Jv, Jt = _fd_jacobians(robot, q, v, tau, variant)
-        worst = max(worst, _rel(d.dvdot_dq, Jq), _rel(d.dvdot_dv, Jv), _rel(d.dvdot_dtau, Jt))
+    worst = worst_forward_derivative_error(robot, np.random.default_rng(5), N_STATES[name])
     assert worst < 1e-6, worst
 
 

@@ -27,6 +27,7 @@ from mm_dyn.optimal_control import (
 from mm_dyn.optimal_control.replay import _SampleAndHold
 
 from .conftest import make_robot
+from .derivative_checks import numdiff_errors
 
 
 def _all_costs(robot):
@@ -40,10 +41,6 @@ def _all_costs(robot):
         JointPositionLimits(10.0, margin=1.0),
         JointVelocityLimits(1.0, scale=0.05),
     ]
-
-
-def _rel(a, b):
-    return np.linalg.norm(a - b) / max(np.linalg.norm(b), 1e-12)
 
 
 def _state(robot, rng):
@@ -61,14 +58,10 @@ def test_differential_calc_diff_against_crocoddyl_numdiff(name, variant):
     rng = np.random.default_rng(5)
     for _ in range(3):
         x, u = _state(robot, rng)
-        model.calc(data, x, u)
-        model.calcDiff(data, x, u)
-        numdiff.calc(ndata, x, u)
-        numdiff.calcDiff(ndata, x, u)
+        errors = numdiff_errors(model, numdiff, data, ndata, x, u)
         np.testing.assert_allclose(data.xout, robot.forward_dynamics(x[: robot.n], x[robot.n :], u, model=variant))
         assert data.cost == pytest.approx(ndata.cost, rel=1e-12)
-        for key in ("Fx", "Fu", "Lx", "Lu"):
-            assert _rel(getattr(data, key), getattr(ndata, key)) < 1e-4, key
+        assert max(errors.values()) < 1e-4, errors
 
 
 def test_input_offset_enters_the_dynamics_only():
@@ -88,10 +81,8 @@ def test_input_offset_enters_the_dynamics_only():
     np.testing.assert_allclose(data.xout, robot.forward_dynamics(q, v, u + tau_b), rtol=1e-12)
     assert data.cost == cost0
     numdiff = crocoddyl.DifferentialActionModelNumDiff(model)
-    ndata = numdiff.createData()
-    numdiff.calc(ndata, x, u)
-    numdiff.calcDiff(ndata, x, u)
-    assert _rel(data.Fx, ndata.Fx) < 1e-4 and _rel(data.Fu, ndata.Fu) < 1e-4
+    errors = numdiff_errors(model, numdiff, data, numdiff.createData(), x, u, keys=("Fx", "Fu"))
+    assert max(errors.values()) < 1e-4, errors
 
 
 @pytest.mark.parametrize("integrator", ["euler", "rk4"])
@@ -103,12 +94,8 @@ def test_integrated_calc_diff_against_crocoddyl_numdiff(integrator):
     rng = np.random.default_rng(9)
     for _ in range(3):
         x, u = _state(robot, rng)
-        model.calc(data, x, u)
-        model.calcDiff(data, x, u)
-        numdiff.calc(ndata, x, u)
-        numdiff.calcDiff(ndata, x, u)
-        for key in ("Fx", "Fu", "Lx", "Lu"):
-            assert _rel(getattr(data, key), getattr(ndata, key)) < 1e-4, key
+        errors = numdiff_errors(model, numdiff, data, ndata, x, u)
+        assert max(errors.values()) < 1e-4, errors
     # Euler step is x + dt [F v; v']
     x, u = _state(robot, rng)
     if integrator == "euler":

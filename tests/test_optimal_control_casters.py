@@ -21,8 +21,9 @@ from mm_dyn.optimal_control import (  # noqa: E402
     integrated_action_model,
 )
 
+from .derivative_checks import numdiff_errors  # noqa: E402
 from .test_derivatives_casters import _robot  # noqa: E402
-from .test_optimal_control import _all_costs, _rel, _state  # noqa: E402
+from .test_optimal_control import _all_costs, _state  # noqa: E402
 
 #: passive casters on a differential drive (caster_2dof); powered casters (v holds the base rates)
 ROBOTS = ("caster_2dof", "powered_casters")
@@ -65,14 +66,10 @@ def test_differential_calc_diff_against_crocoddyl_numdiff(name, variant, states)
     n = robot.n
     for _ in range(states):
         x, u = _state(robot, rng)
-        model.calc(data, x, u)
-        model.calcDiff(data, x, u)
-        numdiff.calc(ndata, x, u)
-        numdiff.calcDiff(ndata, x, u)
+        errors = numdiff_errors(model, numdiff, data, ndata, x, u)
         np.testing.assert_allclose(data.xout, robot.forward_dynamics(x[:n], x[n:], u, model=variant))
         assert data.cost == pytest.approx(ndata.cost, rel=1e-12)
-        for key in ("Fx", "Fu", "Lx", "Lu"):
-            assert _rel(getattr(data, key), getattr(ndata, key)) < 1e-4, key
+        assert max(errors.values()) < 1e-4, errors
         assert np.abs(data.Fx[:, _swivels(robot)]).max() > 1e-3  # v' depends on the swivel angles
 
 
@@ -96,12 +93,8 @@ def test_integrated_calc_diff_against_crocoddyl_numdiff(name, integrator, varian
     n = robot.n
     for _ in range(3):
         x, u = _state(robot, rng)
-        model.calc(data, x, u)
-        model.calcDiff(data, x, u)
-        numdiff.calc(ndata, x, u)
-        numdiff.calcDiff(ndata, x, u)
-        for key in ("Fx", "Fu", "Lx", "Lu"):
-            assert _rel(getattr(data, key), getattr(ndata, key)) < 1e-4, key
+        errors = numdiff_errors(model, numdiff, data, ndata, x, u)
+        assert max(errors.values()) < 1e-4, errors
         # the q⁺ rows move with the swivel angles (∂(F(q) v)/∂β ≠ 0), not only with the heading
         assert np.abs(data.Fx[:n, _swivels(robot)]).max() > 1e-3 * dt
     if integrator == "euler":  # x⁺ = x + dt [F(q) v; v']
