@@ -176,6 +176,17 @@ class PlatformConstraint:
             self._Fc = 0.5 * (f0 - f180)
             self._Fs = f90 - self._Fk
 
+    @property
+    def heading_parts(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(F_k, F_c, F_s) of F(phi) = F_k + cos(phi) F_c + sin(phi) F_s, each ∈ R^{n×nv}.
+
+        Raises:
+            PlatformError: F depends on more than the heading (casters).
+        """
+        if not self.platform_frame_constant:
+            raise PlatformError("F depends on the caster swivel angles, not on the heading alone")
+        return self._Fk, self._Fc, self._Fs
+
     def _make_caster_basis(self, q0: np.ndarray) -> CasterBasis:
         """Closed-form F with casters (:mod:`mm_dyn.caster_basis`), checked against the Jacobian-based basis."""
         model = self._model

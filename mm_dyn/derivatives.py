@@ -144,7 +144,7 @@ class DerivativesMixin:
         cached = getattr(self, "_F_parts", None)
         if cached is not None and cached[0] is cons:  # rebuilt by refresh(): checked again
             return cached[1]
-        if not (isinstance(cons, PlatformConstraint) and cons.platform_frame_constant and hasattr(cons, "_Fk")):
+        if not (isinstance(cons, PlatformConstraint) and cons.platform_frame_constant):
             casters = [c.swivel for c in getattr(cons, "casters", ())]
             raise DerivativesNotAvailableError(
                 self.name,
@@ -153,7 +153,7 @@ class DerivativesMixin:
                 + "; the heading-only form F = F_k + cos(phi) F_c + sin(phi) F_s needs a constraint that is "
                 "constant in the platform frame (conventional, omni and Swedish wheels, mimic joints)",
             )
-        self._F_parts = (cons, (cons._Fk, cons._Fc, cons._Fs))
+        self._F_parts = (cons, cons.heading_parts)
         return self._F_parts[1]
 
     def _general_basis(self) -> bool:

@@ -73,7 +73,7 @@ def basis_jet(constraint, q: np.ndarray) -> BasisJet:
     phi = q[2]
     c, s = math.cos(phi), math.sin(phi)
     if constraint.platform_frame_constant:
-        Fk, Fc, Fs = constraint._Fk, constraint._Fc, constraint._Fs
+        Fk, Fc, Fs = constraint.heading_parts
         return BasisJet(Fk + c * Fc + s * Fs, (2,), {2: c * Fs - s * Fc}, {(2, 2): -c * Fc - s * Fs})
     cb = constraint.caster_basis
     base_in_v = cb.base_in_v
