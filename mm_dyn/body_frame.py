@@ -100,7 +100,7 @@ class BodyFrameDynamics:
         dependent = np.asarray(dependent, dtype=int)
         dep_slice = _as_slice(dependent)
         self._blocks = None
-        # on large trees (TIAGo) the two block products beat one product with Ñ_i = I inside it
+        # Ñ = (Ñ_d; I) by blocks, for the derivatives of large trees (TIAGo): fewer flops than with Ñ whole
         if n > 24 and isinstance(self.independent, slice) and isinstance(dep_slice, slice):
             self._blocks = (self.independent, dep_slice, np.ascontiguousarray(N0[dep_slice]))
         self.casters = tuple(casters)
@@ -133,8 +133,14 @@ class BodyFrameDynamics:
                 W[r, :, 0] = G0[r % 2]
                 W[r, :, 1 + r] = Gc[r % 2]
                 W[r, :, 1 + k2 + r] = self.casters[c].sign * Gs[r % 2]  # sin(σβ) = σ sin β
-            self._W = W.reshape(3 * k2, 1 + 2 * k2)
-            self._one, self._zero = np.ones(1), np.zeros(1)
+            # one product for both: [vec G; -vec ∂G/∂β] = W2 (1, cos β, sin β, sin β, cos β)
+            W = W.reshape(3 * k2, 1 + 2 * k2)
+            W2 = np.zeros((6 * k2, 1 + 4 * k2))
+            W2[: 3 * k2, : 1 + 2 * k2] = W
+            W2[3 * k2 :, 1 + 2 * k2 : 1 + 3 * k2] = W[:, 1 : 1 + k2]  # -(-sin β) Gc
+            W2[3 * k2 :, 1 + 3 * k2 :] = -W[:, 1 + k2 :]  # -(cos β) Gs
+            self._W2 = W2
+            self._one = np.ones(1)
             self._swivel2 = np.repeat([g.swivel_index for g in self.casters], 2)
             self._caster_rows = _as_slice(caster_rows)
             self._caster_A = slice(len(dependent) - k2, len(dependent))
@@ -151,29 +157,20 @@ class BodyFrameDynamics:
 
     def velocity(self, q: np.ndarray, mu: np.ndarray) -> np.ndarray:
         """ν = Ñ(β) μ, shape (n,); with casters it also writes A(β) and γ for :meth:`acceleration`."""
-        if self._blocks is None:
-            nu = self.N0.dot(mu)  # ndarray.dot: a third of the overhead of `@` on small arrays
-        else:  # Ñ_i = I: ν_i = μ and ν_d = Ñ_d μ (a smaller product)
-            ind, dep, N_dep = self._blocks
-            nu = np.empty(self.N0.shape[0])
-            nu[ind] = mu
-            nu[dep] = N_dep.dot(mu)
+        nu = self.N0.dot(mu)  # ndarray.dot: a third of the overhead of `@` on small arrays
         if self.casters:
             k2 = self._k2
             beta = q[self._swivel2]
             cos, sin = np.cos(beta), np.sin(beta)
-            W = self._W
-            G = W.dot(np.concatenate((self._one, cos, sin))).reshape(k2, 3)
-            dG = W.dot(np.concatenate((self._zero, -sin, cos))).reshape(k2, 3)  # ∂G/∂β
+            GdG = self._W2.dot(np.concatenate((self._one, cos, sin, sin, cos)))
+            G = GdG[: 3 * k2].reshape(k2, 3)
             nu_b = nu[:3]
             Gn = G.dot(nu_b)  # the swivel and wheel rates
             nu[self._caster_rows] = Gn
             rows = self._caster_A
             np.negative(G, out=self.A[rows, :3])  # A's caster rows: ν_c - G ν_b
             # γ = -Ñ'_d μ = -β' ∂G/∂β ν_b
-            gamma = self.gamma[rows]
-            np.multiply(Gn[self._swivel_of_row], dG.dot(nu_b), out=gamma)
-            np.negative(gamma, out=gamma)
+            np.multiply(Gn[self._swivel_of_row], GdG[3 * k2 :].reshape(k2, 3).dot(nu_b), out=self.gamma[rows])
         return nu
 
     def acceleration(self, q: np.ndarray, c: float, s: float, nu: np.ndarray, tau_b: np.ndarray) -> np.ndarray:

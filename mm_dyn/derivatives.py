@@ -302,7 +302,10 @@ class DerivativesMixin:
         and one ``pin.computeRNEADerivatives`` of the body model gives, with K = Ñᵀ M_b Ñ,
 
             ∂μ'/∂q_b = -K⁻¹ Ñᵀ (∂ID_b/∂q_b - ∂τ_b/∂q_b),  ∂μ'/∂μ = -K⁻¹ Ñᵀ (∂ID_b/∂ν + D) Ñ,
-            ∂μ'/∂τ = K⁻¹ Ñᵀ ∂τ_b/∂τ.
+            ∂μ'/∂τ = K⁻¹ Ñᵀ ∂τ_b/∂τ,
+
+        or equally (on large trees, where it is cheaper) the independent rows of the KKT form
+        -P M_b⁻¹ (…), P = I - M_b⁻¹Aᵀ(A M_b⁻¹ Aᵀ)⁻¹A, with the same right-hand sides.
 
         q_b's tangent holds the base displacement in the platform frame: ∂/∂(x, y) =
         ∂/∂(x_b, y_b) Rᵀ(phi), ∂/∂phi = ∂/∂θ_b, and the joints as in q. Where v holds the
@@ -311,28 +314,47 @@ class DerivativesMixin:
         c, s = math.cos(q[2]), math.sin(q[2])
         _, nu, nudot = self._nudot(q, v, tau, c, s)
         body = self._body
-        N, negNT = body.N0, body.neg_N0T
+        N = body.N0
         dq, dnu, M = pin.computeRNEADerivatives(body.model, body.data, body.qb, nu, nudot)  # views of data
         n, nv, nu_ = self.n, self.nv, self.nu
-        K = body.N0T.dot(M.dot(N))
-        dnuN = dnu.dot(N)
+        blocks = body._blocks  # Ñ = (Ñ_d; I) on large trees: products by blocks, fewer flops
+        if blocks is None:
+            K = body.N0T.dot(M.dot(N))
+            dnuN = dnu.dot(N)
+        else:
+            ind, dep, N_dep = blocks
+            MN = M[:, ind] + M[:, dep].dot(N_dep)
+            K = MN[ind] + N_dep.T.dot(MN[dep])
+            dnuN = dnu[:, ind] + dnu[:, dep].dot(N_dep)
         if self._has_friction:
             dnuN += self._damping[:, None] * N
-        # the right-hand sides [-Ñᵀ ∂ID/∂q_b, -Ñᵀ (∂ID/∂ν + D) Ñ, Ñᵀ ∂τ_b/∂τ], built transposed as one
-        # product (C order); their transpose is the Fortran-ordered array dposv solves in place. q_b's
-        # base columns need no turn to the world frame: ∂ID/∂(x_b, y_b) is zero (the dynamics do not
-        # depend on where the platform is, in uniform gravity).
+        # X = [∂ID_b/∂q_b, (∂ID_b/∂ν + D) Ñ, -∂τ_b/∂τ] - ∂τ_b/∂phi e_phiᵀ, in ν coordinates. q_b's base
+        # columns need no turn to the world frame: ∂ID/∂(x_b, y_b) is zero (the dynamics do not depend
+        # on where the platform is, in uniform gravity).
         if self._base_inputs:
             # τ_b[:2] = Rᵀ(phi) (F_x, F_y): ∂τ_b/∂τ turns with phi, and ∂τ_b/∂phi = (τ_b[1], -τ_b[0])
-            Eb = np.zeros((n, nu_))
-            Eb[self._E_rows, np.arange(nu_)] = 1.0
-            Eb[:2] = np.array(((c, s), (-s, c))).dot(Eb[:2])
-            sol = np.concatenate((dq.T, dnuN.T, -Eb.T)).dot(body.neg_N0).T
+            negE = np.zeros((n, nu_))
+            negE[self._E_rows, np.arange(nu_)] = -1.0
+            negE[:2] = np.array(((c, s), (-s, c))).dot(negE[:2])
+            X = np.concatenate((dq, dnuN, negE), axis=1)
             fx, fy = tau[0], tau[1]
-            sol[:, 2] -= negNT[:, 0] * (-s * fx + c * fy) - negNT[:, 1] * (c * fx + s * fy)
+            X[0, 2] -= -s * fx + c * fy
+            X[1, 2] -= -c * fx - s * fy
         else:
-            sol = np.concatenate((dq.T, dnuN.T, self._neg_Et)).dot(body.neg_N0).T
-        _spd_solve_in_place(K, sol)  # [∂μ'/∂q, ∂μ'/∂μ, ∂μ'/∂τ]
+            X = np.concatenate((dq, dnuN, self._neg_E), axis=1)
+        if blocks is None:
+            # -K⁻¹ Ñᵀ X: one Cholesky solve with every right-hand side, in place in Fortran order
+            sol = X.T.dot(body.neg_N0).T
+            _spd_solve_in_place(K, sol)
+        else:
+            # -(P M⁻¹ X)_i, P = I - M⁻¹Aᵀ (A M⁻¹ Aᵀ)⁻¹ A: one product with M⁻¹ (Pinocchio's, O(n²)) and
+            # a (n - nv)-square solve, where K⁻¹'s triangular solves with n + nv + nu columns cost more
+            Minv = pin.computeMinverse(body.model, body.data, body.qb)
+            A = body.A
+            Y = Minv.dot(X)
+            MinvAT = Minv.dot(A.T)
+            sol = MinvAT[ind].dot(np.linalg.solve(A.dot(MinvAT), A.dot(Y)))
+            sol -= Y[ind]
         dq_, dmu, dtau = sol[:, :n], sol[:, n : n + nv], sol[:, n + nv :]
         mudot = nudot[body.independent]
         if not self._base_in_v:

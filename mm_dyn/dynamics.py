@@ -209,9 +209,9 @@ class DynamicsMixin:
         # the platform-frame derivatives (mm_dyn.derivatives) where Ñ is constant: no casters
         self._fast_derivatives = bool(getattr(cons, "platform_frame_constant", False)) and not casters
         self._E_slice = _as_slice(self._E_rows)
-        self._plain = not (self._base_in_v or self._base_inputs or casters or self._body._blocks is not None)
-        self._neg_Et = np.zeros((self.nu, self.n))  # -Eᵀ, for the derivatives' -Eᵀ (-Ñ) = (Ñᵀ E)ᵀ
-        self._neg_Et[np.arange(self.nu), self._E_rows] = -1.0
+        self._plain = not (self._base_in_v or self._base_inputs or casters)
+        self._neg_E = np.zeros((self.n, self.nu))  # -E, for the derivatives' right-hand sides
+        self._neg_E[self._E_rows, np.arange(self.nu)] = -1.0
         self._tau_b = np.zeros(self.n)  # E tau without friction, a work buffer
         self._shapes = ((self.n,), (self.nv,), (self.nu,))
 
