@@ -119,6 +119,7 @@ class BodyFrameDynamics:
         self.A = np.asfortranarray(A)
         self.gamma = np.zeros(len(dependent))  # constraint drift, A ν' + γ = 0
         self.qb = np.empty(model.nq)  # (x, y, cos phi, sin phi, the joint angles)
+        self._small = n <= 16
         self._q_rest = np.r_[0, 1, 3:n]
         self._qb_rest = np.r_[0, 1, 4 : n + 1]
         if k2:
@@ -181,9 +182,14 @@ class BodyFrameDynamics:
             nu: ν from :meth:`velocity` at the same q (which writes the caster rows of A and γ).
             tau_b: Generalised forces on the body model, shape (n,).
         """
-        # one call: Pinocchio's CRBA, RNEA and the two Cholesky factorisations
+        # Pinocchio's CRBA, RNEA and the two Cholesky factorisations (of M_b and of A M_b⁻¹ Aᵀ)
         qb = self.qb
         qb[self._qb_rest] = q[self._q_rest]  # body_configuration(), inline: called per step
         qb[2] = c
         qb[3] = s
-        return pin.forwardDynamics(self.model, self.data, qb, nu, tau_b, self.A, self.gamma)
+        model, data = self.model, self.data
+        if self._small:  # one call (its computeAllTerms does more than CRBA and RNEA: cheap on small trees)
+            return pin.forwardDynamics(model, data, qb, nu, tau_b, self.A, self.gamma)
+        pin.crba(model, data, qb)
+        pin.nonLinearEffects(model, data, qb, nu)
+        return pin.forwardDynamics(model, data, tau_b, self.A, self.gamma)
