@@ -26,6 +26,18 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _SHARED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
+def index_or_slice(indices) -> slice | np.ndarray:
+    """``indices`` as a slice when they are consecutive (basic indexing: no gather), else as an int array.
+
+    Selecting with the slice gives the same values as with the array (a view instead of a
+    copy, so a caller that needs a copy's memory layout copies it).
+    """
+    idx = np.asarray(indices, dtype=int).ravel()
+    if idx.size and np.array_equal(idx, np.arange(idx[0], idx[0] + idx.size)):
+        return slice(int(idx[0]), int(idx[0]) + idx.size)
+    return idx
+
+
 class FrameKinematics:
     """Position, Jacobian and Jacobian derivative of one frame w.r.t. the kinematic coordinates.
 
@@ -40,6 +52,7 @@ class FrameKinematics:
 
     def __init__(self, robot, frame: str | None = None) -> None:
         self._last: tuple[bytes, np.ndarray, np.ndarray] | None = None
+        self._pin_key: bytes | None = None  # the q_k (bytes) whose Pinocchio configuration _qpin holds
         self.robot = robot
         self.model = robot.model
         self.data = robot.model.createData()
@@ -47,7 +60,9 @@ class FrameKinematics:
         self.frame = frame if frame is not None else robot.end_effector
         self.kinematic_indices = np.asarray(robot.kinematic_indices, dtype=int)
         self.n = len(self.kinematic_indices)
-        self._v = np.zeros(robot.n)
+        self._cols = index_or_slice(self.kinematic_indices)
+        self._v = np.zeros(robot.n)  # Pinocchio's velocity: only the kinematic entries are ever written
+        self._oMf = self.data.oMf  # the frame placements (a reference into self.data)
         # Where each kinematic coordinate lands in Pinocchio's configuration, probed through the
         # public to_pinocchio(): one entry (plain joint) or a (cos, sin) pair (continuous joint).
         zero = np.zeros(robot.n)
@@ -63,17 +78,45 @@ class FrameKinematics:
             else:
                 cont_k.append(j)
                 cont_p.append(changed[0])
-        self._plain_k, self._plain_p = np.array(plain_k, dtype=int), np.array(plain_p, dtype=int)
+        self._plain_k, self._plain_p = index_or_slice(plain_k), index_or_slice(plain_p)
         self._cont_k, self._cont_p = np.array(cont_k, dtype=int), np.array(cont_p, dtype=int)
+        self._translation = self._live_translation()
 
-    def _pin(self, qk: np.ndarray) -> np.ndarray:
+    def _pin(self, qk: np.ndarray, key: bytes) -> np.ndarray:
+        """Pinocchio's configuration of q_k (float array; ``key``: its bytes), rebuilt only when q_k changed."""
+        if key == self._pin_key:
+            return self._qpin
         qp = self._qpin
         qp[self._plain_p] = qk[self._plain_k]
         if self._cont_k.size:
             a = qk[self._cont_k]
             qp[self._cont_p] = np.cos(a)
             qp[self._cont_p + 1] = np.sin(a)
+        self._pin_key = key
         return qp
+
+    def _live_translation(self) -> np.ndarray | None:
+        """The frame's translation as a view into ``self.data`` (Pinocchio's binding returns one), or ``None``
+        where this Pinocchio version copies it. Reading the view skips the placement's Python wrapper."""
+        view = self._oMf[self.fid].translation
+        before = view.copy()
+        probe = np.full(self.n, 0.7)
+        pin.framesForwardKinematics(self.model, self.data, self._pin(probe, probe.tobytes()))
+        fresh = self._oMf[self.fid].translation
+        live = np.array_equal(view, fresh) and not np.array_equal(before, fresh)
+        return view if live else None
+
+    def _position(self) -> np.ndarray:
+        """A copy of the frame's position from the placements last computed in ``self.data``."""
+        view = self._translation
+        return view.copy() if view is not None else self._oMf[self.fid].translation.copy()
+
+    def _fortran_columns(self, M: np.ndarray) -> np.ndarray:
+        """M[:, kinematic_indices] as a Fortran-ordered copy, the layout a gather gives (BLAS's summation
+        order on a product with it depends on the layout, so the planner's results do too)."""
+        if isinstance(self._cols, slice):
+            return np.asfortranarray(M[:, self._cols])  # cheaper than the gather, same values and layout
+        return M[:, self._cols]
 
     @classmethod
     def shared(cls, robot, frame: str | None = None) -> FrameKinematics:
@@ -94,14 +137,15 @@ class FrameKinematics:
 
     def jacobian6(self, qk: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """World position p ∈ R^3 [m] and twist Jacobian [linear; angular] ∈ R^{6×n_k} at q_k (read-only arrays)."""
-        key = np.asarray(qk, dtype=float).tobytes()
+        qk = np.asarray(qk, dtype=float)
+        key = qk.tobytes()
         last = self._last
         if last is not None and last[0] == key:
             return last[1], last[2]
-        J = pin.computeFrameJacobian(self.model, self.data, self._pin(qk), self.fid, _LWA)
-        p, Jk = self.data.oMf[self.fid].translation.copy(), J[:, self.kinematic_indices]
-        p.flags.writeable = False
-        Jk.flags.writeable = False
+        J = pin.computeFrameJacobian(self.model, self.data, self._pin(qk, key), self.fid, _LWA)
+        p, Jk = self._position(), self._fortran_columns(J)
+        p.setflags(write=False)
+        Jk.setflags(write=False)
         self._last = (key, p, Jk)
         return p, Jk
 
@@ -112,8 +156,9 @@ class FrameKinematics:
 
     def position(self, qk: np.ndarray) -> np.ndarray:
         """World position p(q_k) ∈ R^3 [m]."""
-        pin.framesForwardKinematics(self.model, self.data, self._pin(qk))
-        return self.data.oMf[self.fid].translation.copy()
+        qk = np.asarray(qk, dtype=float)
+        pin.framesForwardKinematics(self.model, self.data, self._pin(qk, qk.tobytes()))
+        return self._position()
 
     def jacobian6_dot(self, qk: np.ndarray, qk_dot: np.ndarray) -> np.ndarray:
         """J'(q_k, q_k') = Σ_i ∂J/∂q_i q_i' ∈ R^{6×n_k}: the twist Jacobian's time derivative along q_k'.
@@ -121,11 +166,15 @@ class FrameKinematics:
         With q_k' = e_i it is the partial derivative ∂J/∂q_i (exact, Pinocchio's
         analytic derivative; no finite difference).
         """
-        self._v[:] = 0.0
-        self._v[self.kinematic_indices] = qk_dot
-        pin.computeJointJacobiansTimeVariation(self.model, self.data, self._pin(qk), self._v)
-        dJ = pin.getFrameJacobianTimeVariation(self.model, self.data, self.fid, _LWA)
-        return dJ[:, self.kinematic_indices]
+        return self._fortran_columns(self.frame_jacobian_dot(qk, qk_dot))
+
+    def frame_jacobian_dot(self, qk: np.ndarray, qk_dot: np.ndarray) -> np.ndarray:
+        """J' of :meth:`jacobian6_dot` on all of Pinocchio's velocity coordinates, 6×nv (columns of the
+        wheels included; select the kinematic ones with ``kinematic_indices``)."""
+        qk = np.asarray(qk, dtype=float)
+        self._v[self._cols] = qk_dot
+        pin.computeJointJacobiansTimeVariation(self.model, self.data, self._pin(qk, qk.tobytes()), self._v)
+        return pin.getFrameJacobianTimeVariation(self.model, self.data, self.fid, _LWA)
 
     def jacobian_dot(self, qk: np.ndarray, qk_dot: np.ndarray) -> np.ndarray:
         """Position rows of :meth:`jacobian6_dot`, ∈ R^{3×n_k} [m/s per unit q']."""

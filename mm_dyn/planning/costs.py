@@ -78,6 +78,11 @@ class Cost:
         """(β(q_k), ∇β(q_k))."""
         return self.value(q), self.gradient(q)
 
+    def _value_and_gradient(self, q: np.ndarray) -> tuple[float, np.ndarray]:
+        """:meth:`value_and_gradient` for the planner's right-hand side, which passes a float q_k of the
+        right size (its own buffer: a copy here; the built-in costs skip the copy and the checks)."""
+        return self.value_and_gradient(q.copy())
+
     def finite_difference_gradient(self, q: np.ndarray, step: float = 1e-6) -> np.ndarray:
         """Central difference (β(q + h e_i) - β(q - h e_i)) / 2h, error O(h²) + O(ε/h)."""
         q = np.asarray(q, dtype=float)
@@ -130,6 +135,7 @@ class TorqueNorm(Cost):
         self.weight = _weight(weight)
         self._joints = joints
         self.select = _kinematic_positions(robot, joints, robot.kinematic_indices)
+        self._select_all = np.array_equal(self.select, np.arange(self.n))
         self.force = None if force is None else self._check_force(force)
 
     @staticmethod
@@ -167,20 +173,28 @@ class TorqueNorm(Cost):
         return 0.5 * self.weight * float(tau @ tau)
 
     def value_and_gradient(self, q: np.ndarray) -> tuple[float, np.ndarray]:
-        q = self._check(q)
+        return self._value_and_gradient(self._check(q))
+
+    def _value_and_gradient(self, q: np.ndarray) -> tuple[float, np.ndarray]:
         f = self._force()
-        _, J = self.kin.jacobian6(q)
+        kin = self.kin
+        _, J = kin.jacobian6(q)
         tau = J[: f.size].T @ f
-        ts = tau[self.select]
-        val = 0.5 * self.weight * float(ts @ ts)
-        v = np.zeros(self.n)
-        v[self.select] = ts
-        if f.size == 3:
-            g = self.kin.jacobian6_dot(q, v)[:3].T @ f
+        if self._select_all:
+            ts = v = tau
         else:
-            dJ = self.kin.jacobian_partials(q, slice(0, 6))  # (n_k, 6, n_k): dJ[i] = ∂J/∂q_i
+            ts = tau[self.select]
+            v = np.zeros(self.n)
+            v[self.select] = ts
+        val = 0.5 * self.weight * float(ts @ ts)
+        if f.size == 3:
+            # the position rows of J'(q, v), Fortran-ordered as jacobian6_dot's (the product's rounding depends on it)
+            dJ = kin.frame_jacobian_dot(q, v)
+            g = (np.asfortranarray(dJ[:3, kin._cols]) if isinstance(kin._cols, slice) else dJ[:, kin._cols][:3]).T @ f
+        else:
+            dJ = kin.jacobian_partials(q, slice(0, 6))  # (n_k, 6, n_k): dJ[i] = ∂J/∂q_i
             g = np.einsum("irj,r,j->i", dJ, f, v)
-        return val, self.weight * g
+        return val, (g if self.weight == 1.0 else self.weight * g)
 
     def gradient(self, q: np.ndarray) -> np.ndarray:
         return self.value_and_gradient(q)[1]
@@ -440,6 +454,15 @@ class SumCost(Cost):
             val += v
             g = g + gc
         return val, g
+
+    def _value_and_gradient(self, q: np.ndarray) -> tuple[float, np.ndarray]:
+        val = 0.0
+        g = None
+        for c in self.costs:
+            v, gc = c._value_and_gradient(q)
+            val += v
+            g = gc if g is None else g + gc  # (0 + g₁ differs from g₁ only in the sign of zeros)
+        return val, (np.zeros(q.size) if g is None else g)
 
     def gradient(self, q: np.ndarray) -> np.ndarray:
         return self.value_and_gradient(q)[1]

@@ -53,7 +53,7 @@ import numpy as np
 from scipy.linalg import lapack
 
 from ..exceptions import InvalidArgumentError, JointNotFoundError, SingularConfigurationError
-from ._kinematics import FrameKinematics
+from ._kinematics import FrameKinematics, index_or_slice
 from .task import Task
 
 #: J_e J_eᵀ with ‖·‖·‖(·)⁻¹‖ beyond this is treated as singular.
@@ -104,6 +104,8 @@ class PlanningModel:
                     planned.append(p)
             planned = [0, 1, 2, *sorted(planned[3:])]
         self.planned = np.array(planned, dtype=int)
+        self._planned_ix = index_or_slice(self.planned)
+        self._all_planned = len(planned) == len(kin_idx)  # planned = q_k, in order (0, 1, 2, then sorted)
         self.names = tuple(names_k[i] for i in self.planned)
         self.n = len(self.planned)
         self.phi = 2
@@ -155,6 +157,15 @@ class PlanningModel:
         self._v[self.planned] = qdot
         return self.kin.jacobian_dot(self._qk, self._v)[self._index(rows)]
 
+    def _frame_jacobian_dot(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+        """Pinocchio's 6×nv J'(q, q') of the frame, the coordinates that are not planned at rest."""
+        qk = self._qk
+        qk[self._planned_ix] = q
+        if self._all_planned:
+            return self.kin.frame_jacobian_dot(qk, qdot)
+        self._v[self._planned_ix] = qdot
+        return self.kin.frame_jacobian_dot(qk, self._v)
+
     def no_slip(self, phi: float) -> tuple[np.ndarray, np.ndarray]:
         """(G, dG/dφ), each ∈ R^{k×n}: G(q) q' = 0 on the planned coordinates (Eq. 5).
 
@@ -176,7 +187,7 @@ class PlanningModel:
         return G, dG
 
 
-@dataclass
+@dataclass(slots=True)
 class Geometry:
     """Terms that depend on (t, q) only, shared by the stage and the basis re-anchoring.
 
@@ -207,7 +218,7 @@ class Geometry:
         return x
 
 
-@dataclass
+@dataclass(slots=True)
 class Stage:
     """Everything one evaluation of (23) and (27) produces.
 
@@ -220,6 +231,7 @@ class Stage:
         grad_beta: ∇β (n,).
         H: (∂(G q')/∂q)ᵀ - G'ᵀ (n×k).
         x: f(q) (m,); ``xd``: x_d(t).
+        basis: Q_eᵀ = N(q) P (n×r) the stage used (``None`` without the Euler-Lagrange equations).
     """
 
     qdot: np.ndarray
@@ -232,6 +244,7 @@ class Stage:
     H: np.ndarray
     x: np.ndarray
     xd: np.ndarray
+    basis: np.ndarray | None = None
 
 
 def orthonormal_columns(B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -293,24 +306,59 @@ class TaskSystem:
         self._has_beta = len(self.cost.costs) > 0
         self._eye = np.eye(self.n)
         self._zk = np.zeros(self.k)
+        # -- constants of the right-hand side, hoisted out of it ---------------------------------
+        # Σ diagonal: Σ v is the elementwise product (what BLAS computes when the other terms are 0)
+        diag = np.diag(self.Sigma).copy()
+        self._sigma_diag = diag if np.array_equal(self.Sigma, np.diag(diag)) else None
+        self._sigma_identity = self._sigma_diag is not None and bool(np.all(diag == 1.0))
+        # where J (rows × planned columns) lies in the frame Jacobian on q_k, and J' in Pinocchio's
+        # 6×nv one; slices where the indices are consecutive (no gather)
+        rs, cs = index_or_slice(self.rows), index_or_slice(model.planned)
+        self._xrows = rs
+        self._jix = (rs, cs) if isinstance(rs, slice) and isinstance(cs, slice) else np.ix_(self.rows, model.planned)
+        vcols = model.kin.kinematic_indices[model.planned]
+        vs = index_or_slice(vcols)
+        self._djix = (rs, vs) if isinstance(rs, slice) and isinstance(vs, slice) else np.ix_(self.rows, vcols)
+        self._G_rows = [tuple(float(v) for v in row) for row in model._G_body]  # platform-frame rows (gx, gy, gφ)
+        self._w = np.zeros(self.m + self.k)  # [u; 0] and [u'; 0] (the trailing k entries stay 0)
+        self._wd = np.zeros(self.m + self.k)
 
     # -- pieces -------------------------------------------------------------------------------
     def geometry(self, t: float, q: np.ndarray) -> Geometry:
         """f(q), J, G, J_e, J_e⁺ (through a Cholesky factor of J_e J_eᵀ) and x_d, x_d', x_d'' at (t, q)."""
         model = self.model
-        x, J = model.task_jacobian(q, self.rows)
-        G, dG = model.no_slip(q[model.phi])
-        if self.k:
-            A = np.empty((self.m + self.k, self.n))
-            A[: self.m] = J
-            A[self.m :] = G
+        m, k, n = self.m, self.k, self.n
+        qk = model._qk
+        qk[model._planned_ix] = q
+        p, Jk = model.kin.jacobian6(qk)
+        x = p[self._xrows]
+        if k:
+            # J_e = [J; G] written in place; G(φ) = R(φ) G_b(0) and dG/dφ in scalar closed form
+            A = np.zeros((m + k, n))
+            A[:m] = Jk[self._jix]
+            dG = np.zeros((k, n))
+            phi = float(q[model.phi])
+            c, s = math.cos(phi), math.sin(phi)
+            for j, (gx, gy, gz) in enumerate(self._G_rows):
+                A[m + j, 0] = c * gx - s * gy
+                A[m + j, 1] = s * gx + c * gy
+                A[m + j, 2] = gz
+                dG[j, 0] = -s * gx - c * gy
+                dG[j, 1] = c * gx - s * gy
+            J, G = A[:m], A[m:]
         else:
-            A = J
+            A = J = Jk[self._jix].copy()  # a C-ordered copy, as a gather gives (A Aᵀ below depends on the layout)
+            G = dG = np.zeros((0, n))
         L, ApT, info = _posv(A @ A.T, A)
-        d = np.abs(np.diag(L)) if info == 0 else None
-        if d is None or not np.isfinite(ApT).all() or d.min() <= 0.0:
+        # the Cholesky diagonal is positive when info == 0 (potrf stops at a NaN or non-positive pivot); a
+        # finite, positive diagonal within the condition limit keeps J_e⁺ finite too
+        if info == 0:
+            d = L.diagonal().tolist()
+            lo, hi = min(d), max(d)
+        if info != 0 or not (lo > 0.0 and math.isfinite(hi)):
             raise SingularConfigurationError("J_e J_eᵀ (extended Jacobian)", math.inf, self._hint(t))
-        cond = (d.max() / d.min()) ** 2  # a lower bound on cond(J_e J_eᵀ)
+        ratio = hi / lo
+        cond = ratio * ratio  # a lower bound on cond(J_e J_eᵀ)
         if cond > SINGULAR_LIMIT:
             raise SingularConfigurationError("J_e J_eᵀ (extended Jacobian)", cond, self._hint(t))
         xd, vd, ad = self.task.reference(t)
@@ -333,6 +381,14 @@ class TaskSystem:
         Pc = P @ c
         return g.Ap @ (w - g.A @ Pc) + Pc
 
+    def _sigma(self, v: np.ndarray) -> np.ndarray:
+        """Σ v (v: a vector, or a matrix of columns)."""
+        if self._sigma_identity:
+            return v
+        if self._sigma_diag is not None:
+            return (self._sigma_diag * v.T).T
+        return self.Sigma @ v
+
     def stage(self, g: Geometry, c: np.ndarray, lam: np.ndarray, P: np.ndarray, euler_lagrange: bool = True) -> Stage:
         """Evaluate (23) and solve (27) for [c'; λ_g'] at a state, with basis field Q_eᵀ = N(q) P.
 
@@ -340,69 +396,77 @@ class TaskSystem:
         (the zero-self-motion motion when c = 0: q' = J_e⁺ [u; 0]).
         """
         model, Kp = self.model, self.gain
+        m, k, n, r = self.m, self.k, self.n, self.r
         q = g.q
         A, Ap = g.A, g.Ap
-        u = g.vd + Kp * (g.xd - g.x)
-        w = np.concatenate((u, self._zk))
+        # u = x_d' + K_p (x_d - f) and u' = x_d'' + K_p (x_d' - u), entry by entry as numpy would (m <= 3)
+        w, wd = self._w, self._wd
+        xl, xdl, vdl, adl = g.x.tolist(), g.xd.tolist(), g.vd.tolist(), g.ad.tolist()
+        u = [vi + Kp * (xdi - xi) for vi, xdi, xi in zip(vdl, xdl, xl, strict=True)]
+        w[:m] = u
         Pc = P @ c
         res = w - A @ Pc
-        qd = Ap @ res + Pc
+        Ap_res = Ap @ res
+        qd = Ap_res + Pc
         if not euler_lagrange:
             beta = self.cost.value(model.qk(q)) if self._has_beta else 0.0
             rate = self.mu * (0.5 * float(qd @ self.Sigma @ qd) + beta)
-            z = np.zeros(self.r)
-            zl = np.zeros(self.k)
-            return Stage(qd, z, zl, np.full(self.n, np.nan), rate, beta, np.full(self.n, np.nan), None, g.x, g.xd)
+            z = np.zeros(r)
+            zl = np.zeros(k)
+            return Stage(qd, z, zl, np.full(n, np.nan), rate, beta, np.full(n, np.nan), None, g.x, g.xd)
+        wd[:m] = [ai + Kp * (vi - ui) for ai, vi, ui in zip(adl, vdl, u, strict=True)]
         # derivatives along q'
-        Jd = model.task_jacobian_dot(q, qd, self.rows)
-        phid = qd[model.phi]
-        if self.k:
-            Ad = np.empty_like(A)
-            Ad[: self.m] = Jd
-            Ad[self.m :] = g.dG * phid
+        dJ = model._frame_jacobian_dot(q, qd)
+        phid = float(qd[model.phi])
+        if k:
+            Ad = np.zeros((m + k, n))
+            Ad[:m] = dJ[self._djix]
+            for j, row in enumerate(g.dG.tolist()):  # dG/dφ has entries in the x, y columns only
+                Ad[m + j, 0] = row[0] * phid
+                Ad[m + j, 1] = row[1] * phid
         else:
-            Ad = Jd
-        ud = g.ad + Kp * (g.vd - u)  # J q' = u exactly
-        wd = np.concatenate((ud, self._zk))
+            Ad = dJ[self._djix]
         # (J_e⁺)' y = -J_e⁺ J_e' J_e⁺ y + N J_e'ᵀ (J_e J_eᵀ)⁻¹ y, N = I - J_e⁺ J_e
-        y = Ad.T @ g.solve_AAt(res)
-        apd_res = -Ap @ (Ad @ (Ap @ res)) + y - Ap @ (A @ y)
+        y = Ad.T @ _potrs(g.L, res)[0]
+        apd_res = (y - Ap @ (Ad @ Ap_res)) - Ap @ (A @ y)
         a = apd_res + Ap @ (wd - Ad @ Pc)  # q'' = a + Q_eᵀ c'
         B = P - Ap @ (A @ P)  # Q_eᵀ = N P
-        # H = (∂(G q')/∂q)ᵀ - G'ᵀ; G depends on φ only
         if self._has_beta:
-            beta, grad_k = self.cost.value_and_gradient(model.qk(q))
-            grad = grad_k[model.planned]
+            beta, grad = self.cost._value_and_gradient(model._qk)
+            if not model._all_planned:
+                grad = grad[model.planned]
         else:
-            beta, grad = 0.0, np.zeros(self.n)
-        rhs = grad - self.Sigma @ a
-        if self.k:
-            H = -g.dG.T * phid
-            H[model.phi] += g.dG @ qd
+            beta, grad = 0.0, np.zeros(n)
+        rhs = grad - self._sigma(a)
+        if k:
+            # H = (∂(G q')/∂q)ᵀ - G'ᵀ; G depends on φ only: -dGᵀ φ' plus dG q' in the φ row
+            H = np.zeros((n, k), order="F")
+            for j, row in enumerate(g.dG.tolist()):
+                H[0, j] = -row[0] * phid
+                H[1, j] = -row[1] * phid
+            H[model.phi] = g.dG @ qd
             rhs += H @ lam
         else:
-            H = np.zeros((self.n, 0))
-        SB = self.Sigma @ B
+            H = np.zeros((n, 0))
+        SB = self._sigma(B)
         if self.solver == "kkt":
             # (27) stacked with the m range-space rows, which only fix λ_e: the square system
             # [Σ Q_eᵀ | Gᵀ | Jᵀ] [c'; λ_g'; λ_e] = ∇β - Σ a + H λ_g, i.e. h = Jᵀ λ_e (21a).
-            M = np.empty((self.n, self.n))
-            M[:, : self.r] = SB
-            M[:, self.r : self.r + self.k] = g.G.T
-            M[:, self.r + self.k :] = g.J.T
-            _, _, z, info = _gesv(M, rhs)
+            _, _, z, info = _gesv(np.concatenate((SB, g.G.T, g.J.T), axis=1), rhs)
         else:
             # (27) literally: premultiplied by an orthonormal Q with Q Jᵀ = 0 (complete QR of Jᵀ).
-            Q = np.linalg.qr(g.J.T, mode="complete")[0][:, self.m :].T
+            Q = np.linalg.qr(g.J.T, mode="complete")[0][:, m:].T
             _, _, z, info = _gesv(np.hstack((Q @ SB, Q @ g.G.T)), Q @ rhs)
-        if info != 0 or not np.isfinite(z).all():
+        # a finite sum means finite entries; only a non-finite one needs the entries checked
+        if info != 0 or (not math.isfinite(sum(z.tolist())) and not np.isfinite(z).all()):
             raise SingularConfigurationError(
                 "[Q Σ Q_eᵀ | Q Gᵀ] of Eq. (27)", math.inf, "Σ must be positive definite on the self-motions"
             )
-        cd, ld = z[: self.r], z[self.r : self.r + self.k]
+        cd, ld = z[:r], z[r : r + k]
         qdd = a + B @ cd
-        rate = self.mu * (0.5 * float(qd @ self.Sigma @ qd) + beta)
-        return Stage(qd, cd, ld, qdd, rate, beta, grad, H, g.x, g.xd)
+        quad = float(qd @ self.Sigma @ qd) if self._sigma_diag is None else float(self._sigma(qd) @ qd)
+        rate = self.mu * (0.5 * quad + beta)
+        return Stage(qd, cd, ld, qdd, rate, beta, grad, H, g.x, g.xd, B)
 
     def rhs(
         self, t: float, q: np.ndarray, c: np.ndarray, lam: np.ndarray, P: np.ndarray, euler_lagrange: bool = True

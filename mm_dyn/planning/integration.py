@@ -163,6 +163,23 @@ _DP_A = (
 )
 _DP_E = (71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40)
 
+
+def _combination(coefficients: tuple[float, ...]) -> tuple[slice | np.ndarray, np.ndarray]:
+    """(rows of the stage matrix, column of their non-zero coefficients) of Σ_i a_i k_i.
+
+    ``np.add.reduce(K[rows] * column, axis=0)`` adds the products row after row, in the order
+    (and with the roundings) of ``sum(a_i * k_i for a_i != 0)``, in four numpy calls instead of 2j.
+    """
+    rows = [i for i, a in enumerate(coefficients) if a != 0.0]
+    column = np.array([coefficients[i] for i in rows])[:, None]
+    if rows == list(range(len(rows))):
+        return slice(0, len(rows)), column
+    return np.array(rows), column
+
+
+_DP_STAGES = tuple(_combination(a) if a else None for a in _DP_A)
+_DP_ERROR = _combination(_DP_E)
+
 #: Largest |q'| (planned coordinates, [m/s] or [rad/s]) before a plan counts as diverged.
 SPEED_LIMIT = 100.0
 
@@ -190,8 +207,8 @@ class _Packed:
             y[self.i_v + 1 :] = wheels
         return y
 
-    def deriv(self, s: Stage, q: np.ndarray) -> np.ndarray:
-        d = np.empty(self.size)
+    def deriv(self, s: Stage, q: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        d = np.empty(self.size) if out is None else out
         d[: self.n] = s.qdot
         d[self.i_c : self.i_l] = s.cdot
         d[self.i_l : self.i_v] = s.lamdot
@@ -255,16 +272,18 @@ def integrate_task_adaptive(
     ne = pk.n_err
 
     last: list[Geometry | None] = [None]  # the geometry of the latest stage, reused after an accepted step
+    K = np.empty((7, pk.size))  # the stage derivatives k_1 ... k_7 of a step, one per row
 
-    def f(tt: float, yy: np.ndarray, g: Geometry | None = None) -> tuple[np.ndarray, Stage]:
+    def f(tt: float, yy: np.ndarray, j: int, g: Geometry | None = None) -> Stage:
         qq = yy[:n]
         g = g if g is not None else system.geometry(tt, qq)
         last[0] = g
         st = system.stage(g, yy[i_c:i_l], yy[i_l:i_v], P, el)
-        return pk.deriv(st, qq), st
+        pk.deriv(st, qq, K[j])
+        return st
 
     samples: list[tuple] = []
-    k1, s1 = f(t, y)
+    s1 = f(t, y, 0)
     duration = t_end - t
     h = min(max_step, 0.02 * duration, duration)
     steps = 0
@@ -280,18 +299,18 @@ def integrate_task_adaptive(
             h = min(h, t_end - t)
             if t + 1.01 * h >= t_end:
                 h = t_end - t
-            ks = [k1]
             try:
                 for j in range(1, 7):
-                    yj = y + h * sum(a * kk for a, kk in zip(_DP_A[j], ks, strict=False) if a != 0.0)
-                    kj, sj = f(t + _DP_C[j] * h, yj)
-                    ks.append(kj)
+                    rows, column = _DP_STAGES[j]
+                    yj = y + h * np.add.reduce(K[rows] * column, axis=0)
+                    sj = f(t + _DP_C[j] * h, yj, j)
                 ok = True
             except (SingularConfigurationError, FloatingPointError):
                 ok = False
             if ok:
                 y_new = yj  # row 7 of the tableau is the 5th-order solution (FSAL)
-                err_vec = h * sum(e * kk[:ne] for e, kk in zip(_DP_E, ks, strict=True) if e != 0.0)
+                rows, column = _DP_ERROR
+                err_vec = h * np.add.reduce(K[rows, :ne] * column, axis=0)
                 scale = atol + rtol * np.maximum(np.abs(y[:ne]), np.abs(y_new[:ne]))
                 err = float(np.sqrt(np.mean((err_vec / scale) ** 2)))
                 if not np.isfinite(err):
@@ -317,13 +336,16 @@ def integrate_task_adaptive(
         g = last[0]
         if g is None or g.t != t or not np.array_equal(g.q, y[:n]):
             g = system.geometry(t, y[:n])
-        B = system.basis(g, P)
+            B = system.basis(g, P)
+        else:
+            B = sj.basis if sj.basis is not None else system.basis(g, P)  # the FSAL stage's N(q) P
         if B.size and np.abs(B - P).max() > 0.05:
             P, R = orthonormal_columns(B)
             y[i_c:i_l] = R @ y[i_c:i_l]
-            k1, s1 = f(t, y, g)
+            s1 = f(t, y, 0, g)
         else:
-            k1, s1 = kj, sj
+            K[0] = K[6]
+            s1 = sj
     # the basis at the end, for the next task or segment
     g = system.geometry(t_end, y[:n])
     P_end, R = orthonormal_columns(system.basis(g, P))
