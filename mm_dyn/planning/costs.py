@@ -176,7 +176,7 @@ class TorqueNorm(Cost):
         return self._value_and_gradient(self._check(q))
 
     def _value_and_gradient(self, q: np.ndarray) -> tuple[float, np.ndarray]:
-        f = self._force()
+        f = self.force if self.force is not None else self._force()
         kin = self.kin
         _, J = kin.jacobian6(q)
         tau = J[: f.size].T @ f

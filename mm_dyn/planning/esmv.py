@@ -419,9 +419,10 @@ class TaskSystem:
         dJ = model._frame_jacobian_dot(q, qd)
         phid = float(qd[model.phi])
         if k:
+            dG_rows = g.dG.tolist()  # dG/dφ has entries in the x, y columns only
             Ad = np.zeros((m + k, n))
             Ad[:m] = dJ[self._djix]
-            for j, row in enumerate(g.dG.tolist()):  # dG/dφ has entries in the x, y columns only
+            for j, row in enumerate(dG_rows):
                 Ad[m + j, 0] = row[0] * phid
                 Ad[m + j, 1] = row[1] * phid
         else:
@@ -440,8 +441,8 @@ class TaskSystem:
         rhs = grad - self._sigma(a)
         if k:
             # H = (∂(G q')/∂q)ᵀ - G'ᵀ; G depends on φ only: -dGᵀ φ' plus dG q' in the φ row
-            H = np.zeros((n, k), order="F")
-            for j, row in enumerate(g.dG.tolist()):
+            H = np.zeros((n, k), order="F")  # the layout of -dGᵀ φ' (H λ_g's rounding depends on it)
+            for j, row in enumerate(dG_rows):
                 H[0, j] = -row[0] * phid
                 H[1, j] = -row[1] * phid
             H[model.phi] = g.dG @ qd

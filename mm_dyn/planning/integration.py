@@ -312,7 +312,8 @@ def integrate_task_adaptive(
                 rows, column = _DP_ERROR
                 err_vec = h * np.add.reduce(K[rows, :ne] * column, axis=0)
                 scale = atol + rtol * np.maximum(np.abs(y[:ne]), np.abs(y_new[:ne]))
-                err = float(np.sqrt(np.mean((err_vec / scale) ** 2)))
+                # the RMS as np.mean computes it (the same reduction, then / count), without its Python layer
+                err = math.sqrt(float(np.add.reduce((err_vec / scale) ** 2)) / ne)
                 if not np.isfinite(err):
                     ok = False
             if ok and err <= 1.0:
