@@ -21,6 +21,7 @@ joints whose URDF damping makes explicit steps diverge). The wheel constraints h
 
 from __future__ import annotations
 
+import math
 import sys
 import time as _time
 from collections.abc import Callable
@@ -159,6 +160,8 @@ def simulate(
     cons = plant.constraint
 
     def control(ti, q, v):
+        if not math.isfinite(q.dot(q) + v.dot(v)):  # a stage of the step already blew up: divergence
+            raise SimulationError(ti, divergence_report(plant, [(q0, v0)], dt, method))
         tau = np.asarray(controller(ti, q, v), dtype=float)
         if tau.shape != (nu,):
             raise ShapeError("controller output tau", (nu,), tau.shape, "inputs: " + ", ".join(plant.input_names))
