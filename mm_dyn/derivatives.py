@@ -131,7 +131,6 @@ def _sym(M: np.ndarray) -> np.ndarray:
 
 
 _TRIL: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-_F64 = np.dtype(np.float64)
 
 
 class DerivativesMixin:
@@ -242,19 +241,7 @@ class DerivativesMixin:
         Raises:
             DerivativesNotAvailableError: F(q) is of a form neither path covers.
         """
-        nd = np.ndarray
-        n_shape, nv_shape, nu_shape = self._shapes
-        fast = (
-            q.__class__ is nd
-            and v.__class__ is nd
-            and tau.__class__ is nd
-            and q.dtype is _F64
-            and v.dtype is _F64
-            and tau.dtype is _F64
-            and q.shape == n_shape
-            and v.shape == nv_shape
-            and tau.shape == nu_shape
-        )
+        fast = self._plain_arrays(q, v, tau)
         if not fast:
             q = self._check_q(q)
             v = self._check_v(v)

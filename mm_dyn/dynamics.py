@@ -343,19 +343,7 @@ class DynamicsMixin:
             tau: Inputs in the order of :attr:`input_names`, shape (nu,) [N·m, N].
             model: ``"full"``, ``"no_coupling"`` or ``"decoupled"``.
         """
-        nd = np.ndarray
-        n_shape, nv_shape, nu_shape = self._shapes
-        if not (
-            q.__class__ is nd
-            and v.__class__ is nd
-            and tau.__class__ is nd
-            and q.dtype is _F64
-            and v.dtype is _F64
-            and tau.dtype is _F64
-            and q.shape == n_shape
-            and v.shape == nv_shape
-            and tau.shape == nu_shape
-        ):
+        if not self._plain_arrays(q, v, tau):
             q = self._check_q(q)
             v = self._check_v(v)
             tau = self._check_tau(tau)
@@ -378,6 +366,26 @@ class DynamicsMixin:
             if model == "full" and self._fast:
                 return self._reduced(q, v, "full").forward(tau)
         return out
+
+    def _plain_arrays(self, q, v, tau) -> bool:
+        """Whether (q, v, tau) are float64 ndarrays of the right shapes: the hot paths skip the conversions.
+
+        Their values are checked afterwards: a NaN or inf reaches the result, which is then
+        checked and the offending argument named.
+        """
+        nd = np.ndarray
+        n_shape, nv_shape, nu_shape = self._shapes
+        return (
+            q.__class__ is nd
+            and v.__class__ is nd
+            and tau.__class__ is nd
+            and q.dtype is _F64
+            and v.dtype is _F64
+            and tau.dtype is _F64
+            and q.shape == n_shape
+            and v.shape == nv_shape
+            and tau.shape == nu_shape
+        )
 
     def _fd_full(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """Fast path of the full model: v' of K v' = S tau + C in the platform frame.
