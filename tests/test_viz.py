@@ -246,6 +246,50 @@ def test_bad_input_raises():
         viewer.display(np.zeros(3))
 
 
+_HANGING_BROWSER = """#!/bin/sh
+# Stands in for Chromium: the first HANG starts hang (with a child) and never finish; later starts write the picture.
+n=$(cat "$0.count" 2>/dev/null || echo 0); echo $((n + 1)) > "$0.count"
+if [ "$n" -lt "$HANG" ]; then sleep 300 & echo $! >> "$0.children"; sleep 300; fi
+for a in "$@"; do case "$a" in --screenshot=*) printf png > "${a#--screenshot=}";; esac; done
+"""
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().split(") ")[1][0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the stand-in browser is a POSIX shell script")
+@pytest.mark.parametrize("hangs, finishes", [(2, True), (3, False)])
+def test_screenshot_kills_a_hung_browser_and_tries_again(hangs, finishes, tmp_path, monkeypatch):
+    fake = tmp_path / "chromium"
+    fake.write_text(_HANGING_BROWSER)
+    fake.chmod(0o755)
+    monkeypatch.setenv("HANG", str(hangs))
+    page = tmp_path / "page.html"
+    page.write_text("<html></html>")
+    start = time.monotonic()
+    if finishes:
+        png = viz.screenshot(page, tmp_path / "shot.png", browser=str(fake), timeout_s=1.0, attempts=3)
+        assert png.read_text() == "png"
+    else:
+        with pytest.raises(viz.ViewerError, match="in any of 3 attempts"):
+            viz.screenshot(page, tmp_path / "shot.png", browser=str(fake), timeout_s=1.0, attempts=3)
+    assert time.monotonic() - start < 30.0  # each hung start was stopped at its 1 s limit, not at its 300 s sleep
+    assert int((tmp_path / "chromium.count").read_text()) == min(hangs + 1, 3)
+    children = [int(pid) for pid in (tmp_path / "chromium.children").read_text().split()]
+    assert len(children) == min(hangs, 3)
+    deadline = time.monotonic() + 5.0
+    while any(_alive(pid) for pid in children) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not any(_alive(pid) for pid in children), "a hung attempt's child process survived"
+    with pytest.raises(InvalidArgumentError, match="attempts"):
+        viz.screenshot(page, tmp_path / "shot.png", browser=str(fake), attempts=0)
+
+
 def test_missing_meshcat_raises_with_install_hint(monkeypatch):
     robot = make_robot("planar_2dof")
     for mod in [m for m in sys.modules if m == "meshcat" or m.startswith("meshcat.")]:

@@ -41,7 +41,8 @@ def screenshot(
     wait_ms: int = 4000,
     browser: str | None = None,
     offline: bool = True,
-    timeout_s: float = 120.0,
+    timeout_s: float = 45.0,
+    attempts: int = 3,
 ) -> Path:
     """Render an HTML page (e.g. from :func:`export_html`) to a PNG with headless Chromium.
 
@@ -58,55 +59,88 @@ def screenshot(
         browser: Chromium executable (default: :func:`find_browser`).
         offline: Route every network request to a closed port, so the picture
             proves the page needs no network.
-        timeout_s: Wall-clock limit [s].
+        timeout_s: Wall-clock limit of one attempt [s]. A picture takes 4–10 s on
+            two busy cores.
+        attempts: How many times to start Chromium. Its virtual-time mode now and then
+            never finishes and writes nothing (about one start in ten with both cores
+            busy, none seen on an idle machine). An attempt that passes ``timeout_s``
+            is killed with its child processes and started again with a fresh profile.
 
     Returns:
         The PNG path.
 
     Raises:
-        ViewerError: no browser, or it failed (its output in the message).
+        ViewerError: no browser, or it failed (its output in the message), or every
+            attempt passed ``timeout_s``.
     """
-    import subprocess  # noqa: PLC0415
-    import tempfile  # noqa: PLC0415
-
     exe = browser or find_browser()
     if exe is None:
         raise ViewerError(f"no Chromium-family browser found on the PATH; {BROWSER_HINT}")
     html, png = Path(html).resolve(), Path(png).resolve()
     if not html.is_file():
         raise InvalidArgumentError("html", str(html), "an existing HTML file")
+    if not (isinstance(attempts, int) and attempts >= 1):
+        raise InvalidArgumentError("attempts", attempts, "an integer >= 1")
     png.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(prefix="mm-dyn-chromium-") as profile:
-        cmd = [
-            exe,
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--enable-unsafe-swiftshader",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            "--hide-scrollbars",
-            f"--user-data-dir={profile}",
-            f"--window-size={int(width)},{int(height)}",
-            f"--virtual-time-budget={int(wait_ms)}",
-            f"--screenshot={png}",
-        ]
-        if offline:
-            cmd += ["--proxy-server=http://127.0.0.1:9", "--proxy-bypass-list=<-loopback>"]
-        cmd.append(html.as_uri())
+    flags = [
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--enable-unsafe-swiftshader",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--hide-scrollbars",
+        f"--window-size={int(width)},{int(height)}",
+        f"--virtual-time-budget={int(wait_ms)}",
+        f"--screenshot={png}",
+    ]
+    if offline:
+        flags += ["--proxy-server=http://127.0.0.1:9", "--proxy-bypass-list=<-loopback>"]
+    for _ in range(attempts):
         if png.exists():
             png.unlink()
+        result = _run_browser([exe, *flags], html.as_uri(), timeout_s)
+        if result is None:  # this attempt hung: try again
+            continue
+        returncode, output = result
+        if not png.is_file():
+            raise ViewerError(f"{exe} wrote no screenshot (exit status {returncode}): {output[-2000:]}")
+        return png
+    raise ViewerError(f"{exe} did not finish within {timeout_s} s in any of {attempts} attempts")
+
+
+def _run_browser(cmd: list[str], url: str, timeout_s: float) -> tuple[int, str] | None:
+    """Run Chromium on ``url`` with a fresh profile: (exit status, output), or ``None`` if it passed ``timeout_s``.
+
+    Chromium runs in its own process group, so a hung attempt is killed together
+    with the renderer and GPU processes it started.
+    """
+    import signal  # noqa: PLC0415
+    import subprocess  # noqa: PLC0415
+    import tempfile  # noqa: PLC0415
+
+    # The output goes to a file, not a pipe: a child that outlived the kill cannot block reading it.
+    with tempfile.TemporaryDirectory(prefix="mm-dyn-chromium-") as profile, tempfile.TemporaryFile("w+") as log:
+        proc = subprocess.Popen(
+            [*cmd, f"--user-data-dir={profile}", url],
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )
         try:
-            res = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s, check=False)
-        except subprocess.TimeoutExpired as exc:
-            raise ViewerError(f"{exe} did not finish within {timeout_s} s") from exc
-    if not png.is_file():
-        tail = (res.stderr or res.stdout or "")[-2000:]
-        raise ViewerError(f"{exe} wrote no screenshot (exit status {res.returncode}): {tail}")
-    return png
+            proc.wait(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            try:
+                os.killpg(proc.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            proc.wait()
+            return None
+        log.seek(0)
+        return proc.returncode, log.read()
 
 
 def export_html(
