@@ -2,12 +2,16 @@
 
 Run ``python benchmarks/bench_control.py``. For each robot it prints the plant's own
 forward-dynamics cost (µs per call), each controller's cost per evaluation (µs, best of
-several repeats at one state), and the closed-loop rate of an RK4 simulation (controller
+several repeats at one state, a new time per call), and the closed-loop rate of an RK4 simulation (controller
 and plant evaluated at each of the 4 stages), measured on a 1 s run at dt = 1 ms.
+
+``PYTHONPATH=OTHER_TREE python benchmarks/bench_control.py`` times another checkout of
+mm-dyn (its ``mm_dyn`` and ``controllers`` come first on the path).
 """
 
 from __future__ import annotations
 
+import itertools
 import time
 import timeit
 
@@ -87,7 +91,9 @@ def main() -> None:
               f"{1000 / null.wall_time:,.0f} steps/s")  # fmt: skip
         print(f"  {'controller':50s} {'µs/call':>9s} {'calls/s':>10s} {'closed-loop RK4 steps/s':>24s} {'x plant':>8s}")
         for name, ctrl in cases.items():
-            us = best_us(lambda ctrl=ctrl, q0=q0, v0=v0: ctrl(0.1, q0, v0))
+            # a new time per call: a reference keeps its last sample, which one repeated time would reuse
+            times = itertools.count(0.1, 1e-6)
+            us = best_us(lambda ctrl=ctrl, q0=q0, v0=v0, times=times: ctrl(next(times), q0, v0))
             closed = ctrl.robot if "plant = " in name else plant
             start = time.perf_counter()
             mm_dyn.simulate(closed, ctrl, q0, v0, 1.0, 1e-3)

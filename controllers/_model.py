@@ -30,6 +30,8 @@ import pinocchio as pin
 
 from mm_dyn.robot import MobileManipulator
 
+from .base import solve_inputs
+
 
 def dynamic_parameters(robot: MobileManipulator) -> np.ndarray:
     """π ∈ R^{10 (njoints - 1)}: the inertial parameters of every body, in Pinocchio's joint order."""
@@ -52,9 +54,9 @@ class InverseDynamics:
         self.robot = robot
         self.model = model
         self._data = robot.model.createData()
-        self._square = robot.nu == robot.nv
 
     def __call__(self, q: np.ndarray, v: np.ndarray, vdot: np.ndarray) -> np.ndarray:
+        """τ ∈ R^{nu} at checked float arrays q (n,), v and v' (nv,) [N·m, N]."""
         robot = self.robot
         if self.model != "full":
             return robot.reduced_dynamics(q, v, self.model).inverse(vdot)
@@ -62,12 +64,8 @@ class InverseDynamics:
         F = cons.basis_at(q)
         qdot = F @ v
         acc = F @ vdot + cons.basis_dot(q, qdot) @ v
-        b = pin.rnea(robot.model, self._data, robot.to_pinocchio(q), qdot, acc) + robot.damping * qdot
-        S = F[robot.input_indices].T
-        rhs = F.T @ b
-        if self._square:
-            return np.linalg.solve(S, rhs)
-        return np.linalg.lstsq(S, rhs, rcond=None)[0]
+        b = pin.rnea(robot.model, self._data, robot._to_pin(q), qdot, acc) + robot.damping * qdot
+        return solve_inputs(F[robot.input_indices].T, F.T @ b)
 
 
 def variant_matrices(
@@ -149,7 +147,10 @@ class ReferenceDynamics:
         self._zeros = np.zeros(robot.n)
 
     def evaluate(self, q: np.ndarray, v: np.ndarray, v_r: np.ndarray, vdot_r: np.ndarray) -> ReferenceTerms:
-        """The terms at state (q, v) for the reference velocity v_r and acceleration v_r' (each (nv,))."""
+        """The terms at state (q, v) for the reference velocity v_r and acceleration v_r' (each (nv,)).
+
+        q (n,) and v (nv,) are float arrays the caller has checked (a controller's ``as_state``).
+        """
         robot, mdl, data = self.robot, self.robot.model, self._data
         cons = robot.constraint
         F = cons.basis_at(q)
@@ -157,10 +158,12 @@ class ReferenceDynamics:
         Fd = cons.basis_dot(q, qdot)
         b = F @ v_r
         acc = F @ vdot_r + Fd @ v_r
-        qp = robot.to_pinocchio(q)
-        Y = pin.computeJointTorqueRegressor(mdl, data, qp, self._zeros, acc).copy()
-        Y += 0.25 * pin.computeJointTorqueRegressor(mdl, data, qp, qdot + b, self._zeros)
-        Y -= 0.25 * pin.computeJointTorqueRegressor(mdl, data, qp, qdot - b, self._zeros)
+        qp = robot._to_pin(q)
+        # C(q, q') b = ¼ [c(q' + b) - c(q' - b)] (module doc); each call returns a new array
+        Y = pin.computeJointTorqueRegressor(mdl, data, qp, qdot + b, self._zeros)
+        Y -= pin.computeJointTorqueRegressor(mdl, data, qp, qdot - b, self._zeros)
+        Y *= 0.25
+        Y += pin.computeJointTorqueRegressor(mdl, data, qp, self._zeros, acc)
         Yr = F.T @ Y
         fric_cols = F.T * b  # column j: F[j, :] b_j, so that fric_cols @ d = Fᵀ (d ∘ b)
         friction = fric_cols @ robot.damping

@@ -18,9 +18,17 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 
 import numpy as np
+from scipy.linalg import lapack
 
 from mm_dyn.dynamics import MODEL_VARIANTS
-from mm_dyn.exceptions import InvalidArgumentError, MmDynError, ModelVariantError, NonFiniteError, ShapeError
+from mm_dyn.exceptions import (
+    InvalidArgumentError,
+    MmDynError,
+    ModelVariantError,
+    NonFiniteError,
+    ShapeError,
+    SingularConfigurationError,
+)
 from mm_dyn.robot import MobileManipulator
 
 
@@ -184,6 +192,25 @@ def as_state(robot: MobileManipulator, q, v) -> tuple[np.ndarray, np.ndarray]:
     return q, v
 
 
+def solve_inputs(S: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """τ with S τ = f, S = F[input rows]ᵀ ∈ R^{nv×nu}: exact for square S, least-norm otherwise.
+
+    The square case is one LAPACK ``gesv`` call: ``np.linalg.solve`` costs several times
+    more on the small systems of a control law, which runs at every integration stage.
+
+    Raises:
+        SingularConfigurationError: a square S is singular at this state.
+    """
+    if S.shape[0] != S.shape[1]:
+        return np.linalg.lstsq(S, f, rcond=None)[0]
+    _, _, tau, info = lapack.dgesv(S, f)
+    if info != 0:
+        raise SingularConfigurationError(
+            "the input map S = F[inputs]ᵀ", np.inf, "the inputs cannot produce every reduced force here"
+        )
+    return tau
+
+
 __all__ = [
     "ControlLawNotApplicableError",
     "Controller",
@@ -192,4 +219,5 @@ __all__ = [
     "as_state",
     "require_fully_actuated",
     "require_integrable",
+    "solve_inputs",
 ]

@@ -25,6 +25,7 @@ time (arrays of shape (d,) come back) or a 1-D array of N times (arrays of shape
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -82,23 +83,42 @@ class Reference(ABC):
 
     dim: int
     names: tuple[str, ...]
+    #: The last scalar-time sample, (t, sample): RK4's two mid-step stages, and a step's last
+    #: stage and the next step's first, ask for the same time.
+    _last: tuple[float, ReferenceSample] | None = None
 
     @abstractmethod
     def _evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(r, r', r'') at the times t (shape (N,)), each of shape (N, d)."""
 
     def evaluate(self, t: float | np.ndarray) -> ReferenceSample:
-        """r(t), r'(t), r''(t) at a scalar time (arrays (d,)) or at N times (arrays (N, d))."""
+        """r(t), r'(t), r''(t) at a scalar time (arrays (d,)) or at N times (arrays (N, d)).
+
+        A reference is a function of time: the sample at a scalar time is kept until the
+        next scalar time is asked for, and its arrays are read-only (copy one to modify it).
+        """
+        if isinstance(t, float) and math.isfinite(t):  # the controllers' path: a float or np.float64
+            last = self._last
+            if last is not None and last[0] == t:
+                return last[1]
+            return self._sample(float(t))
         arr = np.asarray(t, dtype=float)
         if arr.ndim > 1:
             raise ShapeError("t", (-1,), arr.shape, "a time or a 1-D array of times [s]")
         if not np.isfinite(arr).all():
             raise NonFiniteError("t", np.flatnonzero(~np.isfinite(np.atleast_1d(arr))))
         if arr.ndim == 0:
-            p, v, a = self._at(float(arr))
-            return ReferenceSample(float(arr), p, v, a)
+            return self._sample(float(arr))
         p, v, a = self._evaluate(arr)
         return ReferenceSample(arr, p, v, a)
+
+    def _sample(self, t: float) -> ReferenceSample:
+        p, v, a = self._at(t)
+        for arr in (p, v, a):
+            arr.flags.writeable = False
+        sample = ReferenceSample(t, p, v, a)
+        self._last = (t, sample)
+        return sample
 
     def _at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(r, r', r'') at one time, each (d,); subclasses may override with a faster scalar path."""

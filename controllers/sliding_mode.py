@@ -43,7 +43,15 @@ import numpy as np
 from mm_dyn.exceptions import InvalidArgumentError
 
 from ._model import ReferenceDynamics, ReferenceTerms
-from .base import Controller, as_gain_matrix, as_positive_vector, as_state, require_fully_actuated, require_integrable
+from .base import (
+    Controller,
+    as_gain_matrix,
+    as_positive_vector,
+    as_state,
+    require_fully_actuated,
+    require_integrable,
+    solve_inputs,
+)
 from .references import Reference, as_reference
 
 
@@ -138,6 +146,10 @@ class SlidingModeController(Controller):
     def sliding_variables(self, t: float, q: np.ndarray, v: np.ndarray):
         """(s, v_r, v_r') at time t: s = q̃' + Λ q̃, v_r = q_d' - Λ q̃, v_r' = q_d'' - Λ q̃' (Eq. 40)."""
         q, v = as_state(self.robot, q, v)
+        return self._sliding(t, q, v)
+
+    def _sliding(self, t: float, q: np.ndarray, v: np.ndarray):
+        """(s, v_r, v_r') of checked arrays q, v."""
         ref = self.reference.evaluate(t)
         e = q[self._idx] - ref.position
         edot = v - ref.velocity
@@ -171,18 +183,15 @@ class SlidingModeController(Controller):
 
     def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         q, v = as_state(self.robot, q, v)
-        s, v_r, vdot_r = self.sliding_variables(t, q, v)
+        s, v_r, vdot_r = self._sliding(t, q, v)
         terms = self._terms.evaluate(q, v, v_r, vdot_r)
         k = self.gain if self.gain is not None else self.bound(terms) + self.eta
         if self.boundary_layer is None:
             switch = np.sign(s)
-        else:
-            switch = np.clip(s / self.boundary_layer, -1.0, 1.0)
+        else:  # sat(s / Φ); np.clip's own checks cost more than the two ufuncs
+            switch = np.minimum(np.maximum(s / self.boundary_layer, -1.0), 1.0)
         f = terms.T - k * switch
-        S = terms.F[self._S_rows].T
-        if S.shape[0] == S.shape[1]:
-            return np.linalg.solve(S, f)
-        return np.linalg.lstsq(S, f, rcond=None)[0]
+        return solve_inputs(terms.F[self._S_rows].T, f)
 
 
 __all__ = ["ParameterUncertainty", "SlidingModeController"]

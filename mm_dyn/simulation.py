@@ -192,7 +192,8 @@ def simulate(
             k1q, k1v, TAU[i] = rhs(ti, q, v)
             k2q, k2v, _ = rhs(ti + h2, q + h2 * k1q, v + h2 * k1v)
             k3q, k3v, _ = rhs(ti + h2, q + h2 * k2q, v + h2 * k2v)
-            k4q, k4v, _ = rhs(ti + h, q + h * k3q, v + h * k3v)
+            # t[i + 1], not ti + h (which may differ in the last bit): the next step's first stage is at t[i + 1]
+            k4q, k4v, _ = rhs(t[i + 1], q + h * k3q, v + h * k3v)
             q = q + (h / 6) * (k1q + 2 * k2q + 2 * k3q + k4q)
             v = v + (h / 6) * (k1v + 2 * k2v + 2 * k3v + k4v)
             if not (np.isfinite(q).all() and np.isfinite(v).all()):

@@ -546,3 +546,17 @@ def test_two_step_on_tiago_with_extra_outputs():
     assert track(0.0, q, v).shape == (robot.nu,)
     with pytest.raises(InvalidArgumentError, match="extra_reference"):
         TwoStepController(robot, (0.6, 0.0), end_effector_reference=StraightLine(ee, [0.1, 0.0]), extra_outputs=extra)
+
+
+def test_solve_inputs_is_the_exact_or_least_norm_solution_and_names_a_singular_map():
+    from controllers.base import solve_inputs
+
+    rng = np.random.default_rng(3)
+    S = rng.standard_normal((6, 6))
+    f = rng.standard_normal(6)
+    np.testing.assert_allclose(S @ solve_inputs(S, f), f, rtol=0, atol=1e-12)
+    wide = rng.standard_normal((4, 6))  # more inputs than reduced coordinates
+    np.testing.assert_allclose(solve_inputs(wide, f[:4]), np.linalg.pinv(wide) @ f[:4], rtol=0, atol=1e-12)
+    S[:, 2] = 0.0  # an input that acts on nothing
+    with pytest.raises(SingularConfigurationError, match="input map"):
+        solve_inputs(S, f)

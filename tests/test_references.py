@@ -67,6 +67,27 @@ def test_scalar_and_vector_evaluation_agree(name):
         np.testing.assert_allclose(one.acceleration, vec.acceleration[i], rtol=0, atol=1e-14)
 
 
+@pytest.mark.parametrize("name", sorted(REFERENCES))
+def test_a_repeated_time_gives_the_same_read_only_sample(name):
+    """The sample kept for the last scalar time: every kind of time argument, in RK4's order of stages."""
+    ref = REFERENCES[name]()
+    times = [0.4, 0.45, 0.45, 0.5, 0.5, np.float64(0.55), 0.55, 0.4, 2, np.array(0.5)]
+    vec = ref.evaluate(np.array([float(t) for t in times]))
+    for i, t in enumerate(times):
+        one = ref.evaluate(t)
+        assert one.t == float(t)
+        for got, want in zip(
+            (one.position, one.velocity, one.acceleration),
+            (vec.position[i], vec.velocity[i], vec.acceleration[i]),
+            strict=True,
+        ):
+            np.testing.assert_allclose(got, want, rtol=0, atol=1e-14)
+            assert not got.flags.writeable
+    with pytest.raises(ValueError, match="read-only"):
+        ref.evaluate(0.5).position[0] = 1.0
+    np.testing.assert_allclose(ref.evaluate(0.5).position, vec.position[3], rtol=0, atol=1e-14)
+
+
 def test_closed_forms():
     c = Circle((1.0, 2.0), 0.5, 2.0)
     s = c.evaluate(np.linspace(0, 3, 7))
