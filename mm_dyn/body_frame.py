@@ -25,6 +25,23 @@ RNEA (Cholesky of M_b, then of A M_b⁻¹ Aᵀ). It is the reduced model
 K μ' = Ñᵀ(E τ - D ν - h_b - M_b Ñ'μ) of Eq. (11) solved another way: both give
 the same μ' (checked in the tests against the reduced form and against the
 Lagrange-multiplier form written from each wheel's contact geometry).
+
+**Omnidirectional platforms** (every platform rate independent: omni, Swedish and mecanum
+wheels, no casters) need no constraint solve at all when each wheel is a leaf of the
+tree, axisymmetric about its axle with its centre of mass on it. The wheel's spin then
+changes no mass distribution: its only share of the kinetic energy is ½ I_a θ'², with
+θ' = g_wᵀ μ_p (g_w its row of Ñ_d, μ_p the platform rates), so
+
+.. math:: T = T_{\\text{wheels welded}}(q, \\mu) + \\tfrac12\\,\\mu_p^T G\\,\\mu_p, \\qquad
+          G = \\textstyle\\sum_w (I_{a,w} + \\text{armature}_w)\\, g_w g_w^T
+
+where the spin adds no velocity-dependent force on the platform rates (its gyroscopic
+moment is horizontal, taken by the ground). With the generalised forces Ñᵀ(E τ - D ν),
+μ' is :func:`pinocchio.aba` on the tree with the wheels welded to the platform and G as
+the platform joint's armature (an inertia without bias forces, unlike a body's). That is
+possible when G is diagonal, as for symmetric wheel layouts (three omni wheels at 120°, a
+mecanum X); other layouts keep the
+KKT solve. Checked against it and against the reduced form in the tests.
 """
 
 from __future__ import annotations
@@ -68,6 +85,71 @@ def _as_slice(idx: np.ndarray) -> slice | np.ndarray:
     if len(idx) and np.array_equal(idx, np.arange(idx[0], idx[0] + len(idx))):
         return slice(int(idx[0]), int(idx[0]) + len(idx))
     return idx
+
+
+#: Relative tolerance of the wheel-folding conditions (axisymmetric wheel, planar-body G).
+FOLD_TOLERANCE = 1e-10
+
+
+def _folded_wheels(model: pin.Model, N0: np.ndarray, independent: np.ndarray, dependent: np.ndarray):
+    """The body model with the wheels welded to the platform and their spin inertia G as armature (module doc).
+
+    Returns:
+        (folded model, the coordinates of q it keeps), or ``None`` where the conditions fail
+        (a platform rate depends on others, a dependent coordinate is not a wheel spinning
+        about its own axis of symmetry at a leaf of the tree, or G is not diagonal).
+    """
+    if not {0, 1, 2} <= set(independent.tolist()) or not len(dependent):
+        return None
+    joint_of = {model.idx_vs[j]: j for j in range(2, model.njoints)}  # 1-DOF joints after the planar base
+    G = np.zeros((3, 3))
+    for i in dependent.tolist():
+        jid = joint_of.get(i)
+        row = N0[i]
+        if jid is None or model.parents[jid] != 1 or np.any(row[3:]) or any(p == jid for p in model.parents):
+            return None
+        jm = model.joints[jid]
+        jd = jm.createData()
+        jm.calc(jd, np.zeros(jm.nq))
+        S = np.asarray(jd.S).reshape(6, -1)
+        if S.shape[1] != 1 or np.any(S[:3, 0]):
+            return None  # not a revolute joint
+        a = S[3:, 0] / np.linalg.norm(S[3:, 0])
+        inertia = model.inertias[jid]
+        c, Ic = inertia.lever, inertia.inertia
+        i_axis = float(a @ Ic @ a)
+        i_perp = 0.5 * (np.trace(Ic) - i_axis)
+        symmetric = Ic - (i_axis * np.outer(a, a) + i_perp * (np.eye(3) - np.outer(a, a)))
+        if np.abs(symmetric).max() > FOLD_TOLERANCE * (np.abs(Ic).max() + 1e-300):
+            return None
+        if np.linalg.norm(c - (c @ a) * a) > FOLD_TOLERANCE * (1.0 + np.linalg.norm(c)):
+            return None
+        g = row[:3]
+        G += (i_axis + float(model.armature[i])) * np.outer(g, g)
+    spin = np.diag(G).copy()
+    if np.abs(G - np.diag(spin)).max() > FOLD_TOLERANCE * (spin.max() + 1e-300):
+        return None  # an asymmetric layout: G couples the platform rates
+    # the tree without the wheels, each welded to the platform at θ = 0 (axisymmetric: any θ is the same)
+    wheels = {joint_of[i] for i in dependent.tolist()}
+    platform = model.inertias[1]
+    for jid in sorted(wheels):
+        platform = platform + model.jointPlacements[jid].act(model.inertias[jid])
+    folded = pin.Model()
+    folded.name = model.name + "_folded"
+    folded.gravity = model.gravity
+    new_id = {0: 0, 1: folded.addJoint(0, pin.JointModelPlanar(), pin.SE3.Identity(), model.names[1])}
+    folded.appendBodyToJoint(1, platform, pin.SE3.Identity())
+    for jid in range(2, model.njoints):
+        if jid in wheels:
+            continue
+        new_id[jid] = folded.addJoint(
+            new_id[model.parents[jid]], model.joints[jid], model.jointPlacements[jid], model.names[jid]
+        )
+        folded.appendBodyToJoint(new_id[jid], model.inertias[jid], pin.SE3.Identity())
+    armature = np.asarray(model.armature, dtype=float)[independent]
+    armature[:3] += spin  # the wheels' spin: inertia on the platform rates, with no bias force (module doc)
+    folded.armature = armature
+    return folded, independent
 
 
 class BodyFrameDynamics:
@@ -122,6 +204,14 @@ class BodyFrameDynamics:
         self._small = n <= 16
         self._q_rest = np.r_[0, 1, 3:n]
         self._qb_rest = np.r_[0, 1, 4 : n + 1]
+        self.folded = None if self.casters else _folded_wheels(model, N0, np.asarray(independent, dtype=int), dependent)
+        if self.folded is not None:
+            kept = self.folded[1]
+            self._fold_model = self.folded[0]
+            self._fold_data = self._fold_model.createData()
+            self._fold_q = np.empty(self._fold_model.nq)  # (x, y, cos phi, sin phi, the kept joint angles)
+            self._fold_q_rest = np.r_[0, 1, kept[3:]]
+            self._fold_qf_rest = np.r_[0, 1, 4 : len(kept) + 1]
         if k2:
             # Ñ's rows of caster c are G_c(β_c) ν_b with G_c affine in (cos β_c, sin β_c)
             # (CasterGeometry.affine, with σ folded in): vec G = W t(β), ∂(vec G)/∂β = W t'(β),
@@ -174,6 +264,20 @@ class BodyFrameDynamics:
             np.multiply(Gn[self._swivel_of_row], GdG[3 * k2 :].reshape(k2, 3).dot(nu_b), out=self.gamma[rows])
         return nu
 
+    def mu_acceleration(self, q: np.ndarray, c: float, s: float, nu: np.ndarray, tau_b: np.ndarray) -> np.ndarray:
+        """μ' = ν'_i, shape (nv,): by ABA on the folded tree where the wheels fold (module doc), else the KKT solve.
+
+        Arguments as for :meth:`acceleration`.
+        """
+        if self.folded is None:
+            return self.acceleration(q, c, s, nu, tau_b)[self.independent]
+        qf = self._fold_q
+        qf[self._fold_qf_rest] = q[self._fold_q_rest]
+        qf[2] = c
+        qf[3] = s
+        # generalised forces on μ: Ñᵀ τ_b (virtual power τ_bᵀ ν = τ_bᵀ Ñ μ)
+        return pin.aba(self._fold_model, self._fold_data, qf, nu[self.independent], self.N0T.dot(tau_b))
+
     def acceleration(self, q: np.ndarray, c: float, s: float, nu: np.ndarray, tau_b: np.ndarray) -> np.ndarray:
         """ν' of the KKT system at (q, ν) under the generalised forces τ_b = E τ - D ν, shape (n,).
 
@@ -182,6 +286,8 @@ class BodyFrameDynamics:
             nu: ν from :meth:`velocity` at the same q (which writes the caster rows of A and γ).
             tau_b: Generalised forces on the body model, shape (n,).
         """
+        if self.folded is not None:  # ν' = Ñ μ' (Ñ constant)
+            return self.N0.dot(self.mu_acceleration(q, c, s, nu, tau_b))
         # Pinocchio's CRBA, RNEA and the two Cholesky factorisations (of M_b and of A M_b⁻¹ Aᵀ)
         qb = self.qb
         qb[self._qb_rest] = q[self._q_rest]  # body_configuration(), inline: called per step

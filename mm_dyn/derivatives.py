@@ -302,7 +302,8 @@ class DerivativesMixin:
         _, nu, nudot = self._nudot(q, v, tau, c, s)
         body = self._body
         N = body.N0
-        dq, dnu, M = pin.computeRNEADerivatives(body.model, body.data, body.qb, nu, nudot)  # views of data
+        qb = body.body_configuration(q, c, s)  # the KKT solve writes it too, the folded-wheel ABA does not
+        dq, dnu, M = pin.computeRNEADerivatives(body.model, body.data, qb, nu, nudot)  # views of data
         n, nv, nu_ = self.n, self.nv, self.nu
         blocks = body._blocks  # Ñ = (Ñ_d; I) on large trees: products by blocks, fewer flops
         if blocks is None:
@@ -336,7 +337,7 @@ class DerivativesMixin:
         else:
             # -(P M⁻¹ X)_i, P = I - M⁻¹Aᵀ (A M⁻¹ Aᵀ)⁻¹ A: one product with M⁻¹ (Pinocchio's, O(n²)) and
             # a (n - nv)-square solve, where K⁻¹'s triangular solves with n + nv + nu columns cost more
-            Minv = pin.computeMinverse(body.model, body.data, body.qb)
+            Minv = pin.computeMinverse(body.model, body.data, qb)
             A = body.A
             Y = Minv.dot(X)
             MinvAT = Minv.dot(A.T)

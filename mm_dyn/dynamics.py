@@ -412,11 +412,16 @@ class DynamicsMixin:
 
     def _mudot(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, c: float, s: float):
         """(mu, nu, mu') of the body-frame fast path; see :meth:`_fd_full`."""
-        mu, nu, nudot = self._nudot(q, v, tau, c, s)
-        return mu, nu, nudot[self._body.independent]
+        mu, nu, tau_b = self._body_inputs(q, v, tau, c, s)
+        return mu, nu, self._body.mu_acceleration(q, c, s, nu, tau_b)
 
     def _nudot(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, c: float, s: float):
         """(mu, nu, nu') of the body-frame fast path, nu' = Ñ mu' + Ñ' mu."""
+        mu, nu, tau_b = self._body_inputs(q, v, tau, c, s)
+        return mu, nu, self._body.acceleration(q, c, s, nu, tau_b)
+
+    def _body_inputs(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, c: float, s: float):
+        """(mu, nu, tau_b) of the body-frame fast path: tau_b = E tau - D nu in the platform frame."""
         if self._base_in_v:
             mu = v.copy()
             x, y = v[:2].tolist()  # Python floats: cheaper than numpy scalars
@@ -437,7 +442,7 @@ class DynamicsMixin:
             tau_b = tau_b.copy()
             fx, fy = tau_b[0], tau_b[1]
             tau_b[0], tau_b[1] = c * fx + s * fy, -s * fx + c * fy
-        return mu, nu, body.acceleration(q, c, s, nu, tau_b)
+        return mu, nu, tau_b
 
     def _qdot_vdot(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q', v') of the full model at (q, v, tau): the right-hand side of the simulation."""

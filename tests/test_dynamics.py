@@ -242,3 +242,48 @@ def test_massless_link_is_named_as_a_singular_reduced_inertia():
     q, v = robot.neutral(), np.ones(robot.nv)
     with pytest.raises(mm_dyn.SingularConfigurationError, match="K = Fᵀ M F"):
         robot.forward_dynamics(q, v, np.zeros(robot.nu))
+
+
+def _wheel_joint_ids(robot):
+    return [robot.model.getJointId(w.joint) for w in robot.wheels]
+
+
+@pytest.mark.parametrize(
+    "name, edit, folded",
+    [
+        ("omni_3dof", None, True),
+        ("mecanum_5dof", None, True),
+        ("omni_platform", "armature", True),  # the same rotor inertia on every wheel and joint: still diagonal G
+        ("omni_3dof", "one_wheel_armature", False),  # G couples x' and phi': the KKT solve
+        ("mecanum_5dof", "lopsided_wheel", False),  # a wheel's centre of mass off its axle
+        ("planar_2dof", None, False),  # a differential drive: the lateral rate is constrained
+    ],
+)
+def test_folded_wheel_aba_equals_the_reduced_form(name, edit, folded):
+    """Omnidirectional bases by one ABA on the tree with the wheels welded (mm_dyn.body_frame): the K-form agrees."""
+    robot = mm_dyn.load(name)
+    m = robot.model
+    if edit == "armature":
+        m.armature[:] = 0.0
+        m.armature[[robot.index(w.joint) for w in robot.wheels]] = 0.02
+        m.armature[robot.arm_indices] = 0.05
+    elif edit == "one_wheel_armature":
+        m.armature[robot.index(robot.wheels[0].joint)] = 0.02
+    elif edit == "lopsided_wheel":
+        jid = _wheel_joint_ids(robot)[1]
+        inertia = m.inertias[jid]
+        m.inertias[jid] = pin.Inertia(inertia.mass, inertia.lever + np.array([0.004, 0.0, 0.003]), inertia.inertia)
+    robot.refresh()
+    assert (robot._body.folded is not None) == folded
+    rng = np.random.default_rng(8)
+    for _ in range(50):
+        q, v, tau = random_state(robot, rng)
+        np.testing.assert_allclose(
+            robot.forward_dynamics(q, v, tau), robot.reduced_dynamics(q, v).forward(tau), rtol=1e-10, atol=1e-10
+        )
+    if edit == "armature":  # the wheels' rotor inertia reaches the reduced inertia K
+        K = robot.reduced_dynamics(robot.neutral(), np.zeros(robot.nv)).K
+        m.armature[:] = 0.0
+        robot.refresh()
+        K0 = robot.reduced_dynamics(robot.neutral(), np.zeros(robot.nv)).K
+        assert np.abs(K - K0).max() > 1.0
