@@ -212,6 +212,7 @@ class BodyFrameDynamics:
             self._fold_q = np.empty(self._fold_model.nq)  # (x, y, cos phi, sin phi, the kept joint angles)
             self._fold_q_rest = np.r_[0, 1, kept[3:]]
             self._fold_qf_rest = np.r_[0, 1, 4 : len(kept) + 1]
+            self._fold_lower = np.tril_indices(len(kept), -1)  # to mirror CRBA's upper triangle
         if k2:
             # Ñ's rows of caster c are G_c(β_c) ν_b with G_c affine in (cos β_c, sin β_c)
             # (CasterGeometry.affine, with σ folded in): vec G = W t(β), ∂(vec G)/∂β = W t'(β),

@@ -299,8 +299,11 @@ class DerivativesMixin:
         base rates, μ = P(phi)ᵀ v and v' = P μ' + phi' P' μ add the chain rule through P.
         """
         c, s = math.cos(q[2]), math.sin(q[2])
-        _, nu, nudot = self._nudot(q, v, tau, c, s)
         body = self._body
+        if body.folded is not None:
+            dq_, dmu, dtau, K, mudot = self._folded_derivatives(q, v, tau, c, s)
+            return self._with_base_rates(q, v, c, s, dq_, dmu, dtau, K, mudot)
+        _, nu, nudot = self._nudot(q, v, tau, c, s)
         N = body.N0
         qb = body.body_configuration(q, c, s)  # the KKT solve writes it too, the folded-wheel ABA does not
         dq, dnu, M = pin.computeRNEADerivatives(body.model, body.data, qb, nu, nudot)  # views of data
@@ -344,7 +347,39 @@ class DerivativesMixin:
             sol = MinvAT[ind].dot(np.linalg.solve(A.dot(MinvAT), A.dot(Y)))
             sol -= Y[ind]
         dq_, dmu, dtau = sol[:, :n], sol[:, n : n + nv], sol[:, n + nv :]
-        mudot = nudot[body.independent]
+        return self._with_base_rates(q, v, c, s, dq_, dmu, dtau, K, nudot[body.independent])
+
+    def _folded_derivatives(self, q, v, tau, c, s):
+        """(∂μ'/∂q, ∂μ'/∂μ, ∂μ'/∂τ, K, μ') by Pinocchio's ABA derivatives on the folded-wheel tree.
+
+        μ' = ABA_f(q_f, μ, f) with f = Ñᵀ(E τ - D Ñ μ) (:mod:`mm_dyn.body_frame`), so
+        ∂μ'/∂μ = ∂ABA_f/∂μ - M_f⁻¹ Ñᵀ D Ñ and ∂μ'/∂τ = M_f⁻¹ Ñᵀ E; q_f's tangent is (x_b, y_b,
+        phi, the kept joints) and the wheel angles do not enter (axisymmetric wheels).
+        """
+        body = self._body
+        mu, _, tau_b = self._body_inputs(q, v, tau, c, s)
+        model, data = body._fold_model, body._fold_data
+        qf = body._fold_q
+        qf[body._fold_qf_rest] = q[body._fold_q_rest]
+        qf[2] = c
+        qf[3] = s
+        f = body.N0T.dot(tau_b)
+        ddq_dq, ddq_dv, Minv = pin.computeABADerivatives(model, data, qf, mu, f)  # views of data
+        mudot = data.ddq.copy()  # Minv comes back whole (symmetric), data.M of crba below as its upper triangle
+        dq_ = np.zeros((self.nv, self.n))
+        dq_[:, body.folded[1]] = ddq_dq
+        dq_[:, :2] = 0.0  # x, y: the dynamics do not depend on where the platform is (as in the KKT path)
+        dmu = ddq_dv.copy()
+        if self._has_friction:
+            dmu -= Minv.dot(body.N0T.dot(self._damping[:, None] * body.N0))
+        dtau = -Minv.dot(body.N0T.dot(self._neg_E))
+        K = pin.crba(model, data, qf).copy()
+        lower = body._fold_lower
+        K[lower] = K.T[lower]
+        return dq_, dmu, dtau, K, mudot
+
+    def _with_base_rates(self, q, v, c, s, dq_, dmu, dtau, K, mudot) -> ForwardDynamicsDerivatives:
+        """The derivatives of μ' turned into those of v' where v holds the base rates (μ = Pᵀ v)."""
         if not self._base_in_v:
             return ForwardDynamicsDerivatives(mudot, dq_, dmu, dtau, K)
         # μ = Pᵀ v, v' = P μ' + w J v with P = R(phi) on the base block, J = P'Pᵀ = [[0, -1], [1, 0]], w = v[2]

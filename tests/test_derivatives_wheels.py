@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import mm_dyn
+
 from .conftest import random_state
 from .derivative_checks import VARIANTS, worst_forward_derivative_error
 from .derivative_checks import central as _central
@@ -47,3 +49,18 @@ def test_inverse_derivatives_of_platform_frame_constant_robots(name, variant):
         scale = np.abs(f.K @ f.dvdot_dq).max() + 1.0
         np.testing.assert_allclose(S @ d.dtau_dq, -f.K @ f.dvdot_dq, atol=1e-8 * scale)
         np.testing.assert_allclose(S @ d.dtau_dv, -f.K @ f.dvdot_dv, atol=1e-8 * scale)
+
+
+@pytest.mark.parametrize("name", ["omni_3dof", "mecanum_5dof"])
+def test_folded_wheel_derivatives_with_rotor_inertia(name):
+    """The ABA-derivatives path of symmetric omnidirectional bases (mm_dyn.body_frame), wheels with armature."""
+    robot = mm_dyn.load(name)
+    robot.model.armature[[robot.index(w.joint) for w in robot.wheels]] = 0.01
+    robot.model.armature[robot.arm_indices] = 0.03
+    robot.refresh()
+    assert robot._body.folded is not None
+    worst = worst_forward_derivative_error(robot, np.random.default_rng(21), 30)
+    assert worst < 1e-6, worst
+    q, v, tau = random_state(robot, np.random.default_rng(22))
+    d = robot.forward_dynamics_derivatives(q, v, tau)
+    np.testing.assert_allclose(d.K, robot.reduced_dynamics(q, v).K, rtol=1e-12, atol=1e-12)
