@@ -17,7 +17,7 @@ For each draw and path (line, circle): r = RMS EE error of computed torque / tha
 sliding mode. Reported: the fraction of draws with r > 1, the distribution of r, and the
 same outside the box. The records are stored (``inside/``, ``outside/``) and extended by a
 later call with more draws. ``mm-dyn reproduce all`` skips this experiment (it takes
-four 10 s runs per draw, 7-30 s of CPU by the machine); ``quick`` runs 4 draws of 1 s for tests.
+four 10 s runs per draw, 9-45 s of CPU by the machine); ``quick`` runs 4 draws of 1 s for tests.
 """
 
 from __future__ import annotations
