@@ -318,3 +318,31 @@ def test_urdf_path_description_rebuilds_the_bundled_robot():
             assert b[k] == v, k
     with pytest.raises(StudySpecError, match=r"plant\.platform = 'tracked'.*'omnidirectional'"):
         spec_with(samples=1, plant={**by_path, "platform": "tracked"})
+
+
+def test_a_worker_keeps_its_robots_across_studies_of_the_same_robots():
+    """Robots are built once per description: an extended study or another study reuses them, unedited."""
+    from mm_dyn.studies.runner import _nominal, run_one
+
+    base = {
+        "name": "cache",
+        "plant": {"robot": "omni_3dof"},
+        "controllers": {"ct": {"kind": "computed_torque"}},
+        "references": ["line"],
+        "t_final": 0.05,
+        "dt": 0.01,
+        "samples": 2,
+        "seed": 3,
+        "conditions": [{"kind": "scale", "parameter": "mass", "bodies": "all", "low": 0.5, "high": 0.6}],
+    }
+    first = StudySpec.from_dict(base).to_json()
+    extended = StudySpec.from_dict({**base, "samples": 5}).to_json()
+    other = StudySpec.from_dict({**base, "name": "other", "plant": {"robot": "omni_3dof_real"}}).to_json()
+    _, _, plant, model = _nominal(first)
+    masses = [plant.model.inertias[j].mass for j in range(plant.model.njoints)]
+    run_one(first, 1, "line", "ct")  # scales the masses of a copy, never of the nominal robot
+    assert [plant.model.inertias[j].mass for j in range(plant.model.njoints)] == masses
+    _, _, plant2, model2 = _nominal(extended)
+    assert plant2 is plant and model2 is model
+    _, _, plant3, model3 = _nominal(other)
+    assert plant3 is not plant and plant3.name == "omni_3dof_real" and model3 is plant3  # model: the plant

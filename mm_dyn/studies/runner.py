@@ -97,22 +97,32 @@ def _copy(robot):
 
 
 def _nominal(spec_json: str):
-    """(spec, resolved conditions, nominal plant, nominal model) of this thread, built once."""
+    """(spec, resolved conditions, nominal plant, nominal model) of this thread, built once.
+
+    The robots are kept by their description, not by the whole study: a worker that runs a
+    study extended by more samples, or another study of the same robots, builds none again.
+    The nominal robots are never edited (every run works on copies).
+    """
     cache = getattr(_local, "cache", None)
     if cache is None:
-        cache = _local.cache = {}
-    if spec_json not in cache:
+        cache = _local.cache = {"studies": {}, "robots": {}}
+    studies, robots = cache["studies"], cache["robots"]
+    if spec_json not in studies:
         import json
 
         from .spec import StudySpec
 
         spec = StudySpec.from_dict(json.loads(spec_json))
-        plant = spec.plant.build()
-        model = spec.model.build()
-        if len(cache) > 4:
-            cache.clear()
-        cache[spec_json] = (spec, spec.resolve(plant), plant, model)
-    return cache[spec_json]
+        for description in (spec.plant, spec.model):
+            if description not in robots:
+                if len(robots) > 8:
+                    robots.clear()
+                robots[description] = description.build()
+        plant, model = robots[spec.plant], robots[spec.model]
+        if len(studies) > 4:
+            studies.clear()
+        studies[spec_json] = (spec, spec.resolve(plant), plant, model)
+    return studies[spec_json]
 
 
 def draw_conditions(conditions, seed: int, draw: int) -> dict[str, float]:
