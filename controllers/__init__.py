@@ -4,7 +4,8 @@
 - :class:`LinearizingDecouplingController`: input-output linearizing-decoupling, Eq. (33)-(38);
 - :class:`TwoStepController`: the two-step decoupling of a differential drive, Eq. (55)-(65);
 - :class:`SlidingModeController`: robust sliding mode, Eq. (39)-(46);
-- references (:mod:`controllers.references`) and outputs (:mod:`controllers.outputs`).
+- the reference interface (:mod:`controllers.reference`), its shapes (:mod:`controllers.references`)
+  and outputs (:mod:`controllers.outputs`).
 
 Every controller takes the robot it believes in (which may differ from the plant), a
 ``model="full" | "no_coupling" | "decoupled"`` switch, its gains and a reference::

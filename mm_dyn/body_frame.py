@@ -95,9 +95,10 @@ def _folded_wheels(model: pin.Model, N0: np.ndarray, independent: np.ndarray, de
     """The body model with the wheels welded to the platform and their spin inertia G as armature (module doc).
 
     Returns:
-        (folded model, the coordinates of q it keeps), or ``None`` where the conditions fail
-        (a platform rate depends on others, a dependent coordinate is not a wheel spinning
-        about its own axis of symmetry at a leaf of the tree, or G is not diagonal).
+        The folded model, whose coordinates are those of ``independent`` (the platform rates and
+        the joints it keeps), or ``None`` where the conditions fail (a platform rate depends on
+        others, a dependent coordinate is not a wheel spinning about its own axis of symmetry at
+        a leaf of the tree, or G is not diagonal).
     """
     if not {0, 1, 2} <= set(independent.tolist()) or not len(dependent):
         return None
@@ -149,7 +150,7 @@ def _folded_wheels(model: pin.Model, N0: np.ndarray, independent: np.ndarray, de
     armature = np.asarray(model.armature, dtype=float)[independent]
     armature[:3] += spin  # the wheels' spin: inertia on the platform rates, with no bias force (module doc)
     folded.armature = armature
-    return folded, independent
+    return folded
 
 
 class BodyFrameDynamics:
@@ -204,12 +205,13 @@ class BodyFrameDynamics:
         self._small = n <= 16
         self._q_rest = np.r_[0, 1, 3:n]
         self._qb_rest = np.r_[0, 1, 4 : n + 1]
-        self.folded = None if self.casters else _folded_wheels(model, N0, np.asarray(independent, dtype=int), dependent)
+        kept = np.asarray(independent, dtype=int)
+        #: The tree with the wheels welded (module doc; ``None`` where they do not fold), on the coordinates ``kept``.
+        self.folded = None if self.casters else _folded_wheels(model, N0, kept, dependent)
         if self.folded is not None:
-            kept = self.folded[1]
-            self._fold_model = self.folded[0]
-            self._fold_data = self._fold_model.createData()
-            self._fold_q = np.empty(self._fold_model.nq)  # (x, y, cos phi, sin phi, the kept joint angles)
+            self.kept = kept
+            self._fold_data = self.folded.createData()
+            self._fold_q = np.empty(self.folded.nq)  # (x, y, cos phi, sin phi, the kept joint angles)
             self._fold_q_rest = np.r_[0, 1, kept[3:]]
             self._fold_qf_rest = np.r_[0, 1, 4 : len(kept) + 1]
             self._fold_lower = np.tril_indices(len(kept), -1)  # to mirror CRBA's upper triangle
@@ -247,6 +249,14 @@ class BodyFrameDynamics:
         qb[3] = s
         return qb
 
+    def folded_configuration(self, q: np.ndarray, c: float, s: float) -> np.ndarray:
+        """q_f = (x, y, cos phi, sin phi, the kept joints) of :attr:`folded` (a work buffer, overwritten per call)."""
+        qf = self._fold_q
+        qf[self._fold_qf_rest] = q[self._fold_q_rest]
+        qf[2] = c
+        qf[3] = s
+        return qf
+
     def velocity(self, q: np.ndarray, mu: np.ndarray) -> np.ndarray:
         """ν = Ñ(β) μ, shape (n,); with casters it also writes A(β) and γ for :meth:`acceleration`."""
         nu = self.N0.dot(mu)  # ndarray.dot: a third of the overhead of `@` on small arrays
@@ -255,14 +265,14 @@ class BodyFrameDynamics:
             beta = q[self._swivel2]
             cos, sin = np.cos(beta), np.sin(beta)
             GdG = self._W2.dot(np.concatenate((self._one, cos, sin, sin, cos)))
-            G = GdG[: 3 * k2].reshape(k2, 3)
-            nu_b = nu[:3]
-            Gn = G.dot(nu_b)  # the swivel and wheel rates
+            GdG = GdG.reshape(2 * k2, 3)  # rows of G, then of -∂G/∂β
+            both = GdG.dot(nu[:3])  # G ν_b (the swivel and wheel rates), then -∂G/∂β ν_b: one product
+            Gn = both[:k2]
             nu[self._caster_rows] = Gn
             rows = self._caster_A
-            np.negative(G, out=self.A[rows, :3])  # A's caster rows: ν_c - G ν_b
+            np.negative(GdG[:k2], out=self.A[rows, :3])  # A's caster rows: ν_c - G ν_b
             # γ = -Ñ'_d μ = -β' ∂G/∂β ν_b
-            np.multiply(Gn[self._swivel_of_row], GdG[3 * k2 :].reshape(k2, 3).dot(nu_b), out=self.gamma[rows])
+            np.multiply(Gn[self._swivel_of_row], both[k2:], out=self.gamma[rows])
         return nu
 
     def mu_acceleration(self, q: np.ndarray, c: float, s: float, nu: np.ndarray, tau_b: np.ndarray) -> np.ndarray:
@@ -272,12 +282,9 @@ class BodyFrameDynamics:
         """
         if self.folded is None:
             return self.acceleration(q, c, s, nu, tau_b)[self.independent]
-        qf = self._fold_q
-        qf[self._fold_qf_rest] = q[self._fold_q_rest]
-        qf[2] = c
-        qf[3] = s
+        qf = self.folded_configuration(q, c, s)
         # generalised forces on μ: Ñᵀ τ_b (virtual power τ_bᵀ ν = τ_bᵀ Ñ μ)
-        return pin.aba(self._fold_model, self._fold_data, qf, nu[self.independent], self.N0T.dot(tau_b))
+        return pin.aba(self.folded, self._fold_data, qf, nu[self.independent], self.N0T.dot(tau_b))
 
     def acceleration(self, q: np.ndarray, c: float, s: float, nu: np.ndarray, tau_b: np.ndarray) -> np.ndarray:
         """ν' of the KKT system at (q, ν) under the generalised forces τ_b = E τ - D ν, shape (n,).

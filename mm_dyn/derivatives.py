@@ -358,16 +358,13 @@ class DerivativesMixin:
         """
         body = self._body
         mu, _, tau_b = self._body_inputs(q, v, tau, c, s)
-        model, data = body._fold_model, body._fold_data
-        qf = body._fold_q
-        qf[body._fold_qf_rest] = q[body._fold_q_rest]
-        qf[2] = c
-        qf[3] = s
+        model, data = body.folded, body._fold_data
+        qf = body.folded_configuration(q, c, s)
         f = body.N0T.dot(tau_b)
         ddq_dq, ddq_dv, Minv = pin.computeABADerivatives(model, data, qf, mu, f)  # views of data
         mudot = data.ddq.copy()  # Minv comes back whole (symmetric), data.M of crba below as its upper triangle
         dq_ = np.zeros((self.nv, self.n))
-        dq_[:, body.folded[1]] = ddq_dq
+        dq_[:, body.kept] = ddq_dq
         dq_[:, :2] = 0.0  # x, y: the dynamics do not depend on where the platform is (as in the KKT path)
         dmu = ddq_dv.copy()
         if self._has_friction:

@@ -3,11 +3,17 @@
 from __future__ import annotations
 
 import functools
+import os
 
-import numpy as np
-import pytest
+# pytest-xdist fills the cores with one process each: a BLAS thread pool on top of that only
+# oversubscribes them (read by OpenBLAS when numpy is first imported, so before that import).
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
-import mm_dyn
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+import mm_dyn  # noqa: E402
 
 ROBOT_NAMES = ("planar_2dof", "omni_3dof", "omni_3dof_real", "omni_platform", "free_base", "tiago", "omni_ur5")
 

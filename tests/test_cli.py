@@ -114,6 +114,19 @@ def test_run_jobs_respects_the_limit(tmp_path, capsys):
     assert t1 - t0 >= 0.45  # one at a time: the second started after the first ended
 
 
+def test_run_jobs_gives_each_job_one_blas_thread_unless_the_user_set_it(tmp_path, capsys, monkeypatch):
+    from mm_dyn.experiments.runner import BLAS_THREAD_VARIABLES
+
+    code = f"import os; print(' '.join(os.environ.get(k, '-') for k in {BLAS_THREAD_VARIABLES!r}))"
+    for var in BLAS_THREAD_VARIABLES:
+        monkeypatch.delenv(var, raising=False)
+    monkeypatch.setenv("OMP_NUM_THREADS", "3")  # the user's choice is kept
+    run_jobs([_job(tmp_path, "env", code)], 1, interval=60.0)
+    capsys.readouterr()
+    seen = dict(zip(BLAS_THREAD_VARIABLES, (tmp_path / "env.log").read_text().split(), strict=True))
+    assert seen == {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "3", "MKL_NUM_THREADS": "1"}
+
+
 def test_cli_module_runs_as_a_program():
     res = subprocess.run([sys.executable, "-m", "mm_dyn.cli", "--version"], capture_output=True, text=True, check=True)
     assert res.stdout.strip() == f"mm-dyn {mm_dyn.__version__}"

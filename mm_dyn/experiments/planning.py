@@ -48,11 +48,18 @@ SETTINGS: dict = {
     # direct transcription (the hybrid direct -> indirect start of trajectory optimisation)
     "start": {"kind": "coarse transcription", "intervals_per_task": 8, "method": "SLSQP"},
     "powell": {"coordinates": "nodes", "rounds": 1, "maxiter": 1, "xtol": 1e-2, "ftol": 1e-6},
-    # the same search from a start that uses no transcription: the gradient-projection plan
+    # the same search from a start that uses no transcription: the gradient-projection plan. Each
+    # round re-linearises the node coordinates at the best plan and lets Powell spend 30 plan
+    # evaluations: its first directions, task 1's end node (the commutation configuration), are
+    # where the start is worst, and fresh coordinates there gain more than a full sweep in stale
+    # ones (14 full sweeps: +1.89 % in 2669 evaluations; this: +0.51 % in 496). The rounds stop
+    # once one lowers V_o by less than 0.1 %.
     "generic_start": {
         "start": "gradient-projection",
-        "rounds": 14,
+        "rounds": 40,
         "maxiter": 1,
+        "maxfev": 30,
+        "round_tol": 1e-3,
         "step": 0.01,
         "xtol": 1e-3,
         "ftol": 1e-6,

@@ -2,12 +2,12 @@
 
 The experiments are independent, so each runs as its own ``mm-dyn reproduce NAME``
 process (at most ``jobs`` at once, the longest first and the others at a lower
-priority, so that they fill what it leaves of the cores) writing its output to
-``OUT/NAME/log.txt``. While they run, a status line names each one's state and its
-last line of output (the planner's search progress, say), at most every
-:data:`~mm_dyn.progress.LINE_INTERVAL_S` seconds; when one ends, its output (tables,
-verdicts) is printed whole, with the time it took. A failed experiment fails the
-command, after the others have finished.
+priority, so that they fill what it leaves of the cores, each with one BLAS thread:
+:data:`BLAS_THREAD_VARIABLES`) writing its output to ``OUT/NAME/log.txt``. While they
+run, a status line names each one's state and its last line of output (the planner's
+search progress, say), at most every :data:`~mm_dyn.progress.LINE_INTERVAL_S` seconds;
+when one ends, its output (tables, verdicts) is printed whole, with the time it took.
+A failed experiment fails the command, after the others have finished.
 """
 
 from __future__ import annotations
@@ -23,6 +23,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..progress import LINE_INTERVAL_S
+
+#: Environment variables that size the BLAS thread pools; each job gets one thread unless they are set.
+BLAS_THREAD_VARIABLES: tuple[str, ...] = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 #: Niceness added to every experiment process but the longest one's.
 LOWER_PRIORITY = 10
@@ -121,6 +124,10 @@ def run_jobs(pending: list[Job], jobs: int, interval: float = LINE_INTERVAL_S) -
     pending = list(pending)
     order = [j.name for j in pending]
     env = dict(os.environ, MPLBACKEND=os.environ.get("MPLBACKEND", "Agg"), PYTHONUNBUFFERED="1")
+    # The jobs fill the cores as processes: a BLAS thread pool in each would only oversubscribe them
+    # (the planning experiment's transcription took 136 s beside the others instead of 11 s alone).
+    for var in BLAS_THREAD_VARIABLES:
+        env.setdefault(var, "1")
     running: list[Job] = []
     done: list[Job] = []
     start = time.perf_counter()
