@@ -305,7 +305,7 @@ class DerivativesMixin:
             return self._with_base_rates(q, v, c, s, dq_, dmu, dtau, K, mudot)
         _, nu, nudot = self._nudot(q, v, tau, c, s)
         N = body.N0
-        qb = body.body_configuration(q, c, s)  # the KKT solve writes it too, the folded-wheel ABA does not
+        qb = body.qb  # q_b at (q, c, s): BodyFrameDynamics.acceleration (the KKT solve in _nudot) wrote it
         dq, dnu, M = pin.computeRNEADerivatives(body.model, body.data, qb, nu, nudot)  # views of data
         n, nv, nu_ = self.n, self.nv, self.nu
         blocks = body._blocks  # Ñ = (Ñ_d; I) on large trees: products by blocks, fewer flops
@@ -318,7 +318,7 @@ class DerivativesMixin:
             K = MN[ind] + N_dep.T.dot(MN[dep])
             dnuN = dnu[:, ind] + dnu[:, dep].dot(N_dep)
         if self._has_friction:
-            dnuN += self._damping[:, None] * N
+            dnuN += self._friction_products()[0]  # D Ñ
         # X = [∂ID_b/∂q_b, (∂ID_b/∂ν + D) Ñ, -∂τ_b/∂τ] - ∂τ_b/∂phi e_phiᵀ, in ν coordinates. q_b's base
         # columns need no turn to the world frame: ∂ID/∂(x_b, y_b) is zero (the dynamics do not depend
         # on where the platform is, in uniform gravity).
@@ -349,6 +349,15 @@ class DerivativesMixin:
         dq_, dmu, dtau = sol[:, :n], sol[:, n : n + nv], sol[:, n + nv :]
         return self._with_base_rates(q, v, c, s, dq_, dmu, dtau, K, nudot[body.independent])
 
+    def _friction_products(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(D Ñ, Ñᵀ D Ñ, Ñᵀ E) at β = 0: constant where Ñ is (no casters), kept until the damping changes."""
+        products = self._constant_products
+        if products is None:
+            N0 = self._body.N0
+            DN = self._damping[:, None] * N0
+            products = self._constant_products = (DN, self._body.N0T.dot(DN), -self._body.N0T.dot(self._neg_E))
+        return products
+
     def _folded_derivatives(self, q, v, tau, c, s):
         """(∂μ'/∂q, ∂μ'/∂μ, ∂μ'/∂τ, K, μ') by Pinocchio's ABA derivatives on the folded-wheel tree.
 
@@ -367,9 +376,10 @@ class DerivativesMixin:
         dq_[:, body.kept] = ddq_dq
         dq_[:, :2] = 0.0  # x, y: the dynamics do not depend on where the platform is (as in the KKT path)
         dmu = ddq_dv.copy()
+        _, NtDN, NtE = self._friction_products()
         if self._has_friction:
-            dmu -= Minv.dot(body.N0T.dot(self._damping[:, None] * body.N0))
-        dtau = -Minv.dot(body.N0T.dot(self._neg_E))
+            dmu -= Minv.dot(NtDN)
+        dtau = Minv.dot(NtE)
         K = pin.crba(model, data, qf).copy()
         lower = body._fold_lower
         K[lower] = K.T[lower]

@@ -137,6 +137,7 @@ class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin, Deriva
         self._damping = value.copy()
         self._neg_damping = -self._damping  # for the fast path's E tau - D nu
         self._has_friction = bool(np.any(value != 0.0))
+        self._constant_products = None  # D Ñ and its projections, rebuilt by the derivatives when needed
 
     # ---------------------------------------------------------------------------------------
     def _setup_coordinates(self) -> None:
