@@ -205,11 +205,11 @@ class BodyFrameDynamics:
         self._small = n <= 16
         self._q_rest = np.r_[0, 1, 3:n]
         self._qb_rest = np.r_[0, 1, 4 : n + 1]
-        kept = np.asarray(independent, dtype=int)
-        #: The tree with the wheels welded (module doc; ``None`` where they do not fold), on the coordinates ``kept``.
+        #: The coordinates of q that v holds (the folded tree's, where the wheels fold), shape (nv,).
+        self.kept = kept = np.asarray(independent, dtype=int)
+        #: The tree with the wheels welded (module doc; ``None`` where they do not fold), on ``kept``.
         self.folded = None if self.casters else _folded_wheels(model, N0, kept, dependent)
         if self.folded is not None:
-            self.kept = kept
             self._fold_data = self.folded.createData()
             self._fold_q = np.empty(self.folded.nq)  # (x, y, cos phi, sin phi, the kept joint angles)
             self._fold_q_rest = np.r_[0, 1, kept[3:]]
