@@ -318,7 +318,7 @@ class DerivativesMixin:
             K = MN[ind] + N_dep.T.dot(MN[dep])
             dnuN = dnu[:, ind] + dnu[:, dep].dot(N_dep)
         if self._has_friction:
-            dnuN += self._friction_products()[0]  # D Ñ
+            dnuN += self._products_with_N()[0]  # D Ñ
         # X = [∂ID_b/∂q_b, (∂ID_b/∂ν + D) Ñ, -∂τ_b/∂τ] - ∂τ_b/∂phi e_phiᵀ, in ν coordinates. q_b's base
         # columns need no turn to the world frame: ∂ID/∂(x_b, y_b) is zero (the dynamics do not depend
         # on where the platform is, in uniform gravity).
@@ -349,8 +349,13 @@ class DerivativesMixin:
         dq_, dmu, dtau = sol[:, :n], sol[:, n : n + nv], sol[:, n + nv :]
         return self._with_base_rates(q, v, c, s, dq_, dmu, dtau, K, nudot[body.independent])
 
-    def _friction_products(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(D Ñ, Ñᵀ D Ñ, Ñᵀ E) at β = 0: constant where Ñ is (no casters), kept until the damping changes."""
+    def _products_with_N(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(D Ñ, Ñᵀ D Ñ, Ñᵀ E) at β = 0, kept in ``_constant_products``.
+
+        Constant where Ñ is (no casters). The first two depend on the damping D, so the
+        damping setter drops the cache; Ñᵀ E does not, and is recomputed with them (one
+        small product).
+        """
         products = self._constant_products
         if products is None:
             N0 = self._body.N0
@@ -376,7 +381,7 @@ class DerivativesMixin:
         dq_[:, body.kept] = ddq_dq
         dq_[:, :2] = 0.0  # x, y: the dynamics do not depend on where the platform is (as in the KKT path)
         dmu = ddq_dv.copy()
-        _, NtDN, NtE = self._friction_products()
+        _, NtDN, NtE = self._products_with_N()
         if self._has_friction:
             dmu -= Minv.dot(NtDN)
         dtau = Minv.dot(NtE)

@@ -7,7 +7,10 @@ import os
 
 # pytest-xdist fills the cores with one process each: a BLAS thread pool on top of that only
 # oversubscribes them (read by OpenBLAS when numpy is first imported, so before that import).
-for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+# The names are mm_dyn.experiments.runner.BLAS_THREAD_VARIABLES, written out because importing
+# mm_dyn imports numpy; test_cli checks that the two lists agree.
+BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+for _var in BLAS_THREAD_VARIABLES:
     os.environ.setdefault(_var, "1")
 
 import numpy as np  # noqa: E402

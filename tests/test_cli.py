@@ -116,6 +116,7 @@ def test_run_jobs_respects_the_limit(tmp_path, capsys):
 
 def test_run_jobs_gives_each_job_one_blas_thread_unless_the_user_set_it(tmp_path, capsys, monkeypatch):
     from mm_dyn.experiments.runner import BLAS_THREAD_VARIABLES
+    from tests import conftest
 
     code = f"import os; print(' '.join(os.environ.get(k, '-') for k in {BLAS_THREAD_VARIABLES!r}))"
     for var in BLAS_THREAD_VARIABLES:
@@ -125,6 +126,7 @@ def test_run_jobs_gives_each_job_one_blas_thread_unless_the_user_set_it(tmp_path
     capsys.readouterr()
     seen = dict(zip(BLAS_THREAD_VARIABLES, (tmp_path / "env.log").read_text().split(), strict=True))
     assert seen == {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "3", "MKL_NUM_THREADS": "1"}
+    assert conftest.BLAS_THREAD_VARIABLES == BLAS_THREAD_VARIABLES  # the test workers limit the same ones
 
 
 def test_cli_module_runs_as_a_program():

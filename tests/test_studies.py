@@ -256,12 +256,15 @@ def test_exact_model_tracks_exactly_and_failures_are_records():
 
 
 # -- records: resume, extend, mismatch --------------------------------------------------------
-def test_rerun_and_extend_recompute_nothing_that_exists(tmp_path):
+def test_rerun_and_extend_recompute_nothing_that_exists(tmp_path, capsys):
     spec = spec_with(samples=2)
     first = run_study(spec, tmp_path, scheduler="serial")
     assert (first.computed, first.reused, len(first.records)) == (4, 0, 4)
+    # off a terminal the progress is a printed line (logs show it), ending with the count done
+    assert capsys.readouterr().err.strip().splitlines()[-1].startswith("unit: 4/4 runs, failed=0, ")
     again = run_study(spec, tmp_path, scheduler="serial")
     assert (again.computed, again.reused) == (0, 4)
+    assert capsys.readouterr().err == ""  # nothing to compute, nothing to report
     more = run_study(spec.with_samples(3), tmp_path, scheduler="serial")
     assert (more.computed, more.reused) == (2, 4)
     fresh = run_study(spec.with_samples(3), None, scheduler="serial")

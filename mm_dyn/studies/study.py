@@ -16,6 +16,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..progress import Progress
 from .execution import execute, resolve_mode
 from .records import RecordStore, to_frame
 from .spec import StudySpec
@@ -78,8 +79,10 @@ def run_study(
         scheduler: ``"auto"`` / ``None``, ``"serial"``, ``"local"``, a scheduler address or a
             ``dask.distributed.Client`` (:mod:`mm_dyn.studies.execution`).
         workers: Local workers (default: the cores).
-        progress: A progress bar (tqdm); ``None``: on a terminal or in a notebook. In a notebook
-            the Dask dashboard's link is printed too.
+        progress: Report progress (:class:`mm_dyn.progress.Progress`: a tqdm bar on a terminal
+            or in a notebook, a line every few seconds otherwise, so that logs show it too);
+            ``None`` (default): when more than one run is to be computed. In a notebook the Dask
+            dashboard's link is printed too.
         checkpoint_s: Save the records at least this often [s] while running (with ``out_dir``).
 
     Returns:
@@ -102,19 +105,18 @@ def run_study(
     tasks = [t for t in study_tasks(spec) if f"{t[0]:06d}/{t[1]}/{t[2]}" not in done]
     mode = resolve_mode(scheduler, len(tasks))
     if progress is None:
-        progress = len(tasks) > 1 and (sys.stderr.isatty() or _in_notebook())
+        progress = len(tasks) > 1
     bar = None
     if progress and tasks:
-        from tqdm.auto import tqdm
-
-        bar = tqdm(total=len(tasks), unit="run", desc=spec.name)
+        # a notebook's stderr is no terminal, but shows a tqdm widget
+        bar = Progress(spec.name, len(tasks), "run", bar=True if _in_notebook() else None)
 
     def show_dashboard(client):
         if progress and _in_notebook():
             print(f"Dask dashboard: {client.dashboard_link}")
 
     last = time.perf_counter()
-    computed = 0
+    computed = failed = 0
     try:
         for rec in execute(spec.to_json(), tasks, scheduler=scheduler, workers=workers, on_client=show_dashboard):
             if rec["run_id"] in done:  # cannot happen with deterministic keys; never store a run twice
@@ -123,7 +125,8 @@ def run_study(
             records.append(rec)
             computed += 1
             if bar is not None:
-                bar.update(1)
+                failed += rec["status"] != "ok"
+                bar.update(1, failed=failed)
             if store is not None and time.perf_counter() - last >= checkpoint_s:
                 store.save(to_frame(records), spec, csv=False)
                 last = time.perf_counter()
