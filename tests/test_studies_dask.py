@@ -176,3 +176,16 @@ def test_interrupted_study_resumes_to_the_uninterrupted_records(tmp_path, serial
     assert (res.reused, res.computed) == (stored, 20 - stored)
     _same(res.records, serial)
     _same(pd.read_parquet(parquet), serial)
+
+
+def test_a_local_cluster_gives_its_workers_the_quieter_settings():
+    """The workers of dask_client("local") run with LOCAL_CLUSTER_CONFIG, and this process keeps Dask's defaults."""
+    import dask
+
+    from mm_dyn.studies.execution import LOCAL_CLUSTER_CONFIG, dask_client
+
+    before = {k: dask.config.get(k) for k in LOCAL_CLUSTER_CONFIG}
+    with dask_client("local", 1) as client:
+        seen = client.run(lambda: {k: dask.config.get(k) for k in LOCAL_CLUSTER_CONFIG})
+    assert list(seen.values()) == [LOCAL_CLUSTER_CONFIG]
+    assert {k: dask.config.get(k) for k in LOCAL_CLUSTER_CONFIG} == before != LOCAL_CLUSTER_CONFIG

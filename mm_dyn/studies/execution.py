@@ -5,7 +5,8 @@
 - ``"serial"``: one after the other in this process;
 - ``"local"``: a ``dask.distributed.LocalCluster`` of ``workers`` processes (default:
   the number of cores), one thread each (the simulation holds the GIL), without the
-  workers' statistical profiler (it costs ~30 % of a run), closed afterwards;
+  workers' statistical profiler (it costs ~30 % of a run) and with the workers' event
+  loops woken less often (:data:`LOCAL_CLUSTER_CONFIG`), closed afterwards;
 - ``"auto"`` (default): serial for at most :data:`SERIAL_MAX_RUNS` runs, else ``"local"``;
 - an address ``"tcp://host:8786"`` or a ``dask.distributed.Client``: that cluster's workers.
 
@@ -30,6 +31,17 @@ from .runner import run_id, run_one
 #: ``"auto"`` runs at most this many runs in-process, more on a local cluster.
 SERIAL_MAX_RUNS = 4
 MODES: tuple[str, ...] = ("auto", "local", "serial")
+
+#: Dask settings of the clusters that :func:`dask_client` starts. A run holds its worker's GIL
+#: for seconds; every wake-up of the worker's event loop (a tick every 20 ms, a resource sample
+#: every 500 ms by default) takes the GIL from it, and with every core busy the run then waits
+#: for the operating system to schedule it again. The statistical profiler (a stack sample
+#: every 10 ms) cost ~30 % of a run. The dashboard's resource plots refresh every 10 s.
+LOCAL_CLUSTER_CONFIG: dict[str, object] = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "10s",
+}
 
 
 def _lost_record(task, exc: BaseException) -> dict:
@@ -74,8 +86,7 @@ def dask_client(scheduler, workers: int | None = None):
         import dask
 
         n = workers or os.cpu_count() or 1
-        # the workers' statistical profiler samples the Python stack every 10 ms: ~30 % of a run's time here
-        with dask.config.set({"distributed.worker.profile.enabled": False}):
+        with dask.config.set(LOCAL_CLUSTER_CONFIG):  # the workers inherit the settings at their start
             cluster = distributed.LocalCluster(
                 n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.ERROR
             )
@@ -143,4 +154,4 @@ def execute(
                 fut.cancel()
 
 
-__all__ = ["MODES", "SERIAL_MAX_RUNS", "dask_client", "execute", "resolve_mode"]
+__all__ = ["LOCAL_CLUSTER_CONFIG", "MODES", "SERIAL_MAX_RUNS", "dask_client", "execute", "resolve_mode"]
