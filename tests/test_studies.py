@@ -261,7 +261,7 @@ def test_rerun_and_extend_recompute_nothing_that_exists(tmp_path, capsys):
     first = run_study(spec, tmp_path, scheduler="serial")
     assert (first.computed, first.reused, len(first.records)) == (4, 0, 4)
     # off a terminal the progress is a printed line (logs show it), ending with the count done
-    assert capsys.readouterr().err.strip().splitlines()[-1].startswith("unit: 4/4 runs, failed=0, ")
+    assert capsys.readouterr().err.strip().splitlines()[-1].startswith("unit: 4/4 runs, diverged=0, errors=0, ")
     again = run_study(spec, tmp_path, scheduler="serial")
     assert (again.computed, again.reused) == (0, 4)
     assert capsys.readouterr().err == ""  # nothing to compute, nothing to report

@@ -187,5 +187,7 @@ def test_a_local_cluster_gives_its_workers_the_quieter_settings():
     before = {k: dask.config.get(k) for k in LOCAL_CLUSTER_CONFIG}
     with dask_client("local", 1) as client:
         seen = client.run(lambda: {k: dask.config.get(k) for k in LOCAL_CLUSTER_CONFIG})
+        saturation = client.run_on_scheduler(lambda dask_scheduler: dask_scheduler.WORKER_SATURATION)
     assert list(seen.values()) == [LOCAL_CLUSTER_CONFIG]
+    assert saturation == LOCAL_CLUSTER_CONFIG["distributed.scheduler.worker-saturation"] == 1.0
     assert {k: dask.config.get(k) for k in LOCAL_CLUSTER_CONFIG} == before != LOCAL_CLUSTER_CONFIG

@@ -37,8 +37,12 @@ MODES: tuple[str, ...] = ("auto", "local", "serial")
 #: every 500 ms by default) takes the GIL from it, and with every core busy the run then waits
 #: for the operating system to schedule it again. The statistical profiler (a stack sample
 #: every 10 ms) cost ~30 % of a run. The dashboard's resource plots refresh every 10 s.
+#: A worker-saturation of 1 sends a worker its next run only when it is free: with Dask's 1.1 a
+#: one-thread worker holds a second run in its own queue, which at the end of a study can wait
+#: there behind a long run while another worker idles.
 LOCAL_CLUSTER_CONFIG: dict[str, object] = {
     "distributed.worker.profile.enabled": False,
+    "distributed.scheduler.worker-saturation": 1.0,
     "distributed.admin.tick.interval": "1s",
     "distributed.admin.system-monitor.interval": "10s",
 }

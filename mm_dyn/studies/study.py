@@ -116,7 +116,8 @@ def run_study(
             print(f"Dask dashboard: {client.dashboard_link}")
 
     last = time.perf_counter()
-    computed = failed = 0
+    computed = 0
+    outcomes: dict[str, int] = {}  # records by status, shown beside the count
     try:
         for rec in execute(spec.to_json(), tasks, scheduler=scheduler, workers=workers, on_client=show_dashboard):
             if rec["run_id"] in done:  # cannot happen with deterministic keys; never store a run twice
@@ -125,8 +126,8 @@ def run_study(
             records.append(rec)
             computed += 1
             if bar is not None:
-                failed += rec["status"] != "ok"
-                bar.update(1, failed=failed)
+                outcomes[rec["status"]] = outcomes.get(rec["status"], 0) + 1
+                bar.update(1, diverged=outcomes.get("diverged", 0), errors=outcomes.get("error", 0))
             if store is not None and time.perf_counter() - last >= checkpoint_s:
                 store.save(to_frame(records), spec, csv=False)
                 last = time.perf_counter()
