@@ -80,11 +80,13 @@ def cluster(tmp_path_factory):
         for p in reversed(procs):
             if p.poll() is None:
                 p.send_signal(signal.SIGINT)
+        # a graceful stop takes a fraction of a second; one that hangs (seen now and then on a loaded
+        # machine) is not what these tests are about, so its process group is killed after 5 s
         for p in reversed(procs):
             try:
-                p.wait(timeout=20)
+                p.wait(timeout=5)
             except subprocess.TimeoutExpired:
-                p.kill()
+                os.killpg(p.pid, signal.SIGKILL)
                 p.wait()
         for f in logs:
             f.close()
