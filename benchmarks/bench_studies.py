@@ -33,7 +33,7 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 
 import mm_dyn
-from mm_dyn.studies import StudySpec, dask_client, run_study
+from mm_dyn.studies import StudySpec, dask_client, run_study, study_tasks
 from mm_dyn.studies.runner import build_controller, reference, run_one
 
 
@@ -66,14 +66,10 @@ def direct(spec: StudySpec) -> float:
     return time.perf_counter() - start
 
 
-def tasks(spec: StudySpec) -> list[tuple[int, str, str]]:
-    return [(d, r, c.name) for d in range(spec.samples) for r in spec.references for c in spec.controllers]
-
-
 def pooled(pool: ProcessPoolExecutor, spec: StudySpec) -> list[dict]:
     """The study's runs as plain run_one calls on a process pool (no Dask), in task order."""
     js = spec.to_json()
-    return list(pool.map(run_one, *zip(*[(js, *t) for t in tasks(spec)], strict=True)))
+    return list(pool.map(run_one, *zip(*[(js, *t) for t in study_tasks(spec)], strict=True)))
 
 
 def main() -> None:

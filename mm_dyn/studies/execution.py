@@ -34,9 +34,10 @@ MODES: tuple[str, ...] = ("auto", "local", "serial")
 
 #: Dask settings of the clusters that :func:`dask_client` starts. A run holds its worker's GIL
 #: for seconds; every wake-up of the worker's event loop (a tick every 20 ms, a resource sample
-#: every 500 ms by default) takes the GIL from it, and with every core busy the run then waits
-#: for the operating system to schedule it again. The statistical profiler (a stack sample
-#: every 10 ms) cost ~30 % of a run. The dashboard's resource plots refresh every 10 s.
+#: every 500 ms by default) takes the GIL from it, and with every core busy the run may then wait
+#: for the operating system to schedule it again (on a 2-core machine the gain was within the
+#: machine's run-to-run noise). The statistical profiler (a stack sample every 10 ms) cost ~30 %
+#: of a run. The dashboard's resource plots refresh every 10 s.
 #: A worker-saturation of 1 sends a worker its next run only when it is free: with Dask's 1.1 a
 #: one-thread worker holds a second run in its own queue, which at the end of a study can wait
 #: there behind a long run while another worker idles.

@@ -19,6 +19,7 @@ from pathlib import Path
 from ..progress import Progress
 from .execution import execute, resolve_mode
 from .records import RecordStore, to_frame
+from .runner import run_id
 from .spec import StudySpec
 
 
@@ -102,7 +103,7 @@ def run_study(
     old = store.load(spec) if store is not None else to_frame([])
     done = set(old["run_id"]) if len(old) else set()
     records = old.to_dict("records") if len(old) else []
-    tasks = [t for t in study_tasks(spec) if f"{t[0]:06d}/{t[1]}/{t[2]}" not in done]
+    tasks = [t for t in study_tasks(spec) if run_id(*t) not in done]
     mode = resolve_mode(scheduler, len(tasks))
     if progress is None:
         progress = len(tasks) > 1
