@@ -4,7 +4,9 @@ Run: ``python benchmarks/bench_planning.py [--generic] [--repeat N]``. Prints th
 figures; the target for the search is 30 s on one core. The search is the one of
 ``mm-dyn reproduce planning``: a coarse direct transcription, the arcs fitted
 through it, Powell in node coordinates. ``--generic`` also times the search from
-the gradient-projection start (no transcription).
+the gradient-projection start (no transcription): L-BFGS as the experiment runs it,
+and beside it, in the same run, Powell with the rounds the experiment used before
+(:data:`POWELL_GENERIC`).
 
 ``--against SRC`` times only one plan evaluation, here and in a second source tree
 SRC (a checkout of another revision, e.g. a git worktree of main), alternately in two
@@ -80,6 +82,21 @@ def _compare(against: str, rounds: int, repeat: int) -> None:
     print(f"V_o {float.fromhex(values['this tree']):.10f}: {'bitwise the same' if same else 'DIFFERENT'} in both trees")
 
 
+#: The search from the gradient-projection start as ``mm-dyn reproduce planning`` ran it before L-BFGS:
+#: Powell in node coordinates, re-linearised every 30 evaluations until a round gains less than 0.1 %.
+POWELL_GENERIC: dict = {
+    "start": "gradient-projection",
+    "coordinates": "nodes",
+    "rounds": 40,
+    "maxiter": 1,
+    "maxfev": 30,
+    "round_tol": 1e-3,
+    "step": 0.01,
+    "xtol": 1e-3,
+    "ftol": 1e-6,
+}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--repeat", type=int, default=5, help="repetitions of the single evaluation")
@@ -127,16 +144,17 @@ def main() -> None:
     print(f"reference transcription ({tr.intervals[0]} intervals/task): {tr.wall_time:.1f} s, V_o = {tr.cost:.4f}")
     print(f"search optimum minus reference: {100 * (result.final_cost - tr.cost) / tr.cost:+.3f} %")
     if args.generic:
-        t0 = time.perf_counter()
-        generic = planner.optimize(
-            coordinates=SETTINGS["powell"]["coordinates"], progress=False, **SETTINGS["generic_start"]
-        )
-        wall = time.perf_counter() - t0
-        print(
-            f"search from the gradient-projection start: {wall:.1f} s, {generic.evaluations} plan evaluations, "
-            f"V_o {generic.start_cost:.4f} -> {generic.final_cost:.4f} "
-            f"({100 * (generic.final_cost - tr.cost) / tr.cost:+.2f} % against the reference)"
-        )
+        for label, settings in (("L-BFGS", SETTINGS["generic_start"]), ("Powell", POWELL_GENERIC)):
+            t0 = time.perf_counter()
+            generic = planner.optimize(progress=False, **settings)
+            wall = time.perf_counter() - t0
+            linearizations = generic.info.get("linearizations") or len(generic.info.get("rounds", ()))
+            print(
+                f"search from the gradient-projection start, {label}: {wall:.1f} s, {generic.evaluations} plan "
+                f"evaluations and {linearizations} linearisations, V_o {generic.start_cost:.4f} -> "
+                f"{generic.final_cost:.4f} ({100 * (generic.final_cost - tr.cost) / tr.cost:+.3f} % against the "
+                "reference)"
+            )
 
 
 if __name__ == "__main__":

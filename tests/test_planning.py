@@ -352,6 +352,46 @@ def test_node_coordinates_move_the_segment_ends_and_decouple_the_segments(rng):
     assert moved_next < 0.05 * np.linalg.norm(w[:3]) and moved_next < 0.05 * dragged, (moved_next, dragged)
 
 
+@pytest.mark.parametrize(("differences", "tolerance"), [("central", 1e-6), ("forward", 1e-3)])
+def test_node_coordinates_gradient_matches_central_differences_of_the_cost(rng, differences, tolerance):
+    """∇_w V_o from the linearisation's own perturbed runs vs central differences of V_o(w) in node coordinates."""
+    from mm_dyn.planning.shooting import NodeCoordinates
+
+    robot = make_robot("planar_2dof")
+    planner = _stiff_planner(robot, segments=(2, 2))
+    pbar = 0.05 * rng.normal(size=planner.n_parameters)
+    lin = NodeCoordinates.linearize(planner, pbar, differences=differences)
+
+    def cost(w):
+        runs, _, _ = planner._integrate(w, record=False, coordinates=lin)
+        return sum(r.cost for r in runs)
+
+    fd = fd_gradient(cost, np.zeros(lin.size), h=1e-5)
+    assert lin.gradient.shape == (planner.n_parameters,)
+    err = np.abs(lin.gradient - fd).max() / np.abs(fd).max()
+    assert err < tolerance, err
+
+
+def test_lbfgs_reaches_the_transcription_optimum():
+    """L-BFGS in node coordinates from a coarse transcription against an independent fine one."""
+    robot = make_robot("planar_2dof")
+    planner = _stiff_planner(robot)
+    initial = planner.evaluate_pseudoinverse()
+    reference = transcribe(planner, intervals=20, initial=initial)
+    coarse = transcribe(planner, intervals=8, initial=initial)
+    result = planner.optimize(start=coarse, method="l-bfgs", ftol=1e-7, step=0.05, progress=False)
+    assert reference.success
+    rel = (result.final_cost - reference.cost) / reference.cost
+    print(f"L-BFGS {result.final_cost:.6f} ({result.iterations} iterations), transcription {reference.cost:.6f}")
+    assert result.success, result.message
+    assert result.info["method"] == "l-bfgs" and result.info["linearizations"] >= result.iterations >= 1
+    assert result.final_cost < result.start_cost
+    assert abs(rel) < 1e-4, rel  # 20 against 40 intervals differ by 7e-6
+    assert result.history == sorted(result.history, reverse=True)
+    assert len(result.info["gradient_norms"]) == result.info["linearizations"]
+    assert result.plan.max_path_error < 1e-6 and result.plan.max_no_slip_violation < 1e-8
+
+
 def test_fit_recovers_the_initial_values_of_a_plan(rng):
     from mm_dyn.planning.shooting import LocalPlan, fit_initial_values
 
@@ -433,11 +473,14 @@ def test_eq53_search_from_the_gradient_projection_start_is_within_two_percent():
     initial = planner.evaluate_pseudoinverse()
     reference = transcribe(planner, intervals=SETTINGS["transcription"]["intervals_per_task"], initial=initial)
     settings = SETTINGS["generic_start"]
-    result = planner.optimize(coordinates=SETTINGS["powell"]["coordinates"], progress=False, **settings)
-    assert result.info["start"] == "gradient-projection"
+    result = planner.optimize(progress=False, **settings)
+    assert result.info["start"] == "gradient-projection" and result.info["method"] == "l-bfgs"
+    assert result.success, result.message
     rel = (result.final_cost - reference.cost) / reference.cost
-    print(f"Powell {result.final_cost:.4f} vs transcription {reference.cost:.4f}: {100 * rel:+.3f} %")
-    assert rel <= AGREEMENT
+    print(f"L-BFGS {result.final_cost:.4f} vs transcription {reference.cost:.4f}: {100 * rel:+.4f} %")
+    assert rel <= AGREEMENT  # the experiment's claim
+    # and L-BFGS converges: it ends within the transcription's discretisation error of its optimum
+    assert abs(rel) < 1e-3, rel
     assert result.final_cost < result.start_cost < initial.total_cost
     assert result.plan.max_path_error < 1e-6 and result.plan.max_no_slip_violation < 1e-8
 
@@ -524,6 +567,12 @@ def test_bad_input_raises_mm_dyn_errors():
     one = Planner(robot, [t1], q0)
     with pytest.raises(mm_dyn.InvalidArgumentError, match="nodes"):
         one.optimize(coordinates="joints", progress=False)
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="l-bfgs"):
+        one.optimize(method="newton", progress=False)
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="'nodes' with method='l-bfgs'"):
+        one.optimize(method="l-bfgs", coordinates="initial-values", progress=False)
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="forward"):
+        one.optimize(method="l-bfgs", differences="backward", progress=False)
     with pytest.raises(mm_dyn.InvalidArgumentError, match="gradient-projection"):
         one.starting_values("transcription")
     with pytest.raises(mm_dyn.InvalidArgumentError, match="gradient-projection"):

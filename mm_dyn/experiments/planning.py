@@ -11,8 +11,9 @@ is in :data:`SETTINGS` and in ``metrics.json``.
 
 Compared: the initial solution (zero self-motion throughout, q' = J_e⁺[x_d'; 0]), the
 plan optimised by Powell's method over the initial values [c; λ_g] of every shooting
-segment (:class:`~mm_dyn.planning.Planner`), and an independent optimum by direct
-transcription (:func:`~mm_dyn.planning.transcribe`).
+segment (:class:`~mm_dyn.planning.Planner`), the plan L-BFGS finds from a start that
+uses no transcription (:mod:`mm_dyn.planning.lbfgs`), and an independent optimum by
+direct transcription (:func:`~mm_dyn.planning.transcribe`).
 """
 
 from __future__ import annotations
@@ -48,24 +49,23 @@ SETTINGS: dict = {
     # direct transcription (the hybrid direct -> indirect start of trajectory optimisation)
     "start": {"kind": "coarse transcription", "intervals_per_task": 8, "method": "SLSQP"},
     "powell": {"coordinates": "nodes", "rounds": 1, "maxiter": 1, "xtol": 1e-2, "ftol": 1e-6},
-    # the same search from a start that uses no transcription: the gradient-projection plan. Each
-    # round re-linearises the node coordinates at the best plan and lets Powell spend 30 plan
-    # evaluations: its first directions, task 1's end node (the commutation configuration), are
-    # where the start is worst, and fresh coordinates there gain more than a full sweep in stale
-    # ones (14 full sweeps: +1.89 % in 2669 evaluations; this: +0.51 % in 496). The rounds stop
-    # once one lowers V_o by less than 0.1 %.
+    # the search from a start that uses no transcription, the gradient-projection plan: L-BFGS in
+    # node coordinates, each iteration's gradient from its own linearisation (forward differences).
+    # The cost is not convex at that start, so it begins with steepest-descent steps of 0.05; it
+    # stops once an iteration lowers V_o by less than 1e-5 (Powell there, 30 evaluations per
+    # re-linearised round until a round gained less than 0.1 %, ended +0.51 % above the
+    # transcription optimum after 16 rounds, 496 evaluations, 151 s)
     "generic_start": {
         "start": "gradient-projection",
-        "rounds": 40,
-        "maxiter": 1,
-        "maxfev": 30,
-        "round_tol": 1e-3,
-        "step": 0.01,
-        "xtol": 1e-3,
-        "ftol": 1e-6,
+        "method": "l-bfgs",
+        "maxiter": 100,
+        "memory": 10,
+        "ftol": 1e-5,
+        "step": 0.05,
+        "differences": "forward",
     },
     "transcription": {"intervals_per_task": 30, "method": "SLSQP"},
-    "quick": {"powell_maxfev": 40, "transcription_intervals_per_task": 8, "generic_rounds": 1, "generic_maxfev": 30},
+    "quick": {"powell_maxfev": 40, "transcription_intervals_per_task": 8, "generic_maxiter": 5},
 }
 
 #: Largest relative excess of the planner's optimum over the transcription optimum that counts as agreement.
@@ -210,12 +210,17 @@ def _figure_torque(
     return save_figure(fig, path, dpi=120)
 
 
+def _percent(rel: float) -> str:
+    """100·rel with two decimals, three below 0.1 % (so that a small difference does not read as 0.00)."""
+    return f"{100 * rel:.3f}" if abs(rel) < 1e-3 else f"{100 * rel:.2f}"
+
+
 def _verdict(rel: float) -> str:
     if rel < 0:
-        return f"lower than the transcription optimum (by {-100 * rel:.2f} %)"
+        return f"lower than the transcription optimum (by {_percent(-rel)} %)"
     if rel <= AGREEMENT:
-        return f"within {100 * AGREEMENT:.0f} % of the transcription optimum (+{100 * rel:.2f} %)"
-    return f"ABOVE the transcription optimum by {100 * rel:.2f} % (more than {100 * AGREEMENT:.0f} %)"
+        return f"within {100 * AGREEMENT:.0f} % of the transcription optimum (+{_percent(rel)} %)"
+    return f"ABOVE the transcription optimum by {_percent(rel)} % (more than {100 * AGREEMENT:.0f} %)"
 
 
 def generic_search(quick: bool = False, planner=None):
@@ -230,8 +235,8 @@ def generic_search(quick: bool = False, planner=None):
     planner = planner if planner is not None else make_planner(load(SETTINGS["robot"]))
     gen = dict(SETTINGS["generic_start"])
     if quick:
-        gen.update(rounds=SETTINGS["quick"]["generic_rounds"], maxfev=SETTINGS["quick"]["generic_maxfev"])
-    result = planner.optimize(coordinates=SETTINGS["powell"]["coordinates"], **gen)
+        gen.update(maxiter=SETTINGS["quick"]["generic_maxiter"])
+    result = planner.optimize(**gen)
     return dataclasses.replace(result, plan=None, initial_plan=None) if own else result
 
 
@@ -313,12 +318,14 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False, parallel: boo
             "start": res.info.get("start"),
             "start_cost": res.start_cost,
             "fit_residuals": res.info.get("fit_residuals"),
-            "powell_coordinates": res.info.get("coordinates"),
-            "powell_evaluations": res.evaluations,
-            "powell_iterations": res.iterations,
+            "search_method": res.info.get("method"),
+            "coordinates": res.info.get("coordinates"),
+            "evaluations": res.evaluations,
+            "iterations": res.iterations,
             "powell_rounds": res.info.get("rounds"),
-            "powell_failed_evaluations": res.failed_evaluations,
-            "powell_message": res.message,
+            "lbfgs_linearizations": res.info.get("linearizations"),
+            "failed_evaluations": res.failed_evaluations,
+            "message": res.message,
             "search_wall_time_s": wall,
             "parameters": res.parameters.tolist(),
         }
@@ -343,7 +350,10 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False, parallel: boo
             "coarse_transcription_wall_time_s": coarse.wall_time,
         },
         "optimized_generic_start": {
-            "description": "the same search started from the gradient-projection plan (no transcription)",
+            "description": (
+                "L-BFGS in node coordinates (gradients from each iteration's linearisation), started from the "
+                "gradient-projection plan (no transcription)"
+            ),
             **search_metrics(generic, generic.wall_time),
             "minus_transcription_relative": rel_generic,
             "verdict": _verdict(rel_generic),
@@ -375,7 +385,8 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False, parallel: boo
     tasks = planner.tasks
     note = (
         f"optimised V_o = {final.total_cost:.2f}: {verdict} ({tr.cost:.2f})\n"
-        f"from the gradient-projection start: {generic.plan.total_cost:.2f} ({100 * rel_generic:+.1f} %)"
+        f"L-BFGS from the gradient-projection start: {generic.plan.total_cost:.2f} "
+        f"({'+' if rel_generic >= 0 else '-'}{_percent(abs(rel_generic))} %)"
     )
     f3 = _figure_motion(
         robot, [initial, final], ["initial solution", "optimised (Powell)"], out_dir / "fig3_motion.png", tasks, note
@@ -384,7 +395,7 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False, parallel: boo
     curves = [
         ("initial solution", initial.t, _torque_norm(robot, initial, force)),
         ("optimised (Powell)", final.t, _torque_norm(robot, final, force)),
-        ("Powell from the gradient-projection start", generic.plan.t, _torque_norm(robot, generic.plan, force)),
+        ("L-BFGS from the gradient-projection start", generic.plan.t, _torque_norm(robot, generic.plan, force)),
     ]
     from ..planning import TorqueNorm
 
@@ -405,7 +416,7 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False, parallel: boo
     for label, m in (
         ("initial solution", metrics["initial_solution"]),
         ("optimised", metrics["optimized"]),
-        ("optimised, generic start", metrics["optimized_generic_start"]),
+        ("L-BFGS, generic start", metrics["optimized_generic_start"]),
     ):
         rows.append(
             [
@@ -435,7 +446,8 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False, parallel: boo
     )
     print(
         f"from the gradient-projection start: V_o {generic.start_cost:.4f} -> {generic.plan.total_cost:.4f} "
-        f"in {generic.wall_time:.1f} s ({generic.evaluations} evaluations): {_verdict(rel_generic)}"
+        f"in {generic.wall_time:.1f} s (L-BFGS: {generic.iterations} iterations, {generic.evaluations} line-search "
+        f"plans, {generic.info.get('linearizations')} linearisations): {_verdict(rel_generic)}"
     )
     return metrics
 

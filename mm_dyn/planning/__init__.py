@@ -4,9 +4,10 @@ A plan is a sequence of end-effector :class:`Task` s. The :class:`Planner`
 integrates the self-motion equations (23) and (27) on the kinematic coordinates
 (platform pose and arm joints) under the platform's no-slip constraint, task after
 task, for given initial values [c; λ_g] of each task (or shooting segment), and
-:meth:`Planner.optimize` searches those values with Powell's method, in the
-well-conditioned node coordinates of :mod:`mm_dyn.planning.shooting` and from a
-starting motion of your choice. :func:`transcribe` solves the same problem by
+:meth:`Planner.optimize` searches those values with Powell's method (the paper's)
+or with L-BFGS (:mod:`mm_dyn.planning.lbfgs`, from the gradient of V_o that each
+linearisation gives), in the well-conditioned node coordinates of
+:mod:`mm_dyn.planning.shooting` and from a starting motion of your choice. :func:`transcribe` solves the same problem by
 direct transcription, as an independent reference (and, coarse, as a start)::
 
     import mm_dyn
@@ -19,12 +20,14 @@ direct transcription, as an independent reference (and, coarse, as a start)::
     result = planner.optimize()                     # the paper's: zero initial values
     coarse = transcribe(planner, intervals=8)       # a stiff β: start from a coarse direct solution
     result = planner.optimize(start=coarse, coordinates="nodes")
+    result = planner.optimize(start="gradient-projection", method="l-bfgs")  # no transcription, gradients
     result.plan.to_trajectory()                     # full q(t), wheels reconstructed
 """
 
 from .costs import CallableCost, Cost, JointLimitDistance, Manipulability, ObstacleDistance, SumCost, TorqueNorm
 from .esmv import PlanningModel, TaskSystem
 from .integration import TaskRun, integrate_task, integrate_task_adaptive
+from .lbfgs import LBFGSOutcome, lbfgs
 from .planner import Plan, Planner, PlanningResult
 from .shooting import (
     FitResult,
@@ -42,6 +45,7 @@ __all__ = [
     "Cost",
     "FitResult",
     "JointLimitDistance",
+    "LBFGSOutcome",
     "LocalPlan",
     "Manipulability",
     "NodeCoordinates",
@@ -61,5 +65,6 @@ __all__ = [
     "gradient_projection",
     "integrate_task",
     "integrate_task_adaptive",
+    "lbfgs",
     "transcribe",
 ]

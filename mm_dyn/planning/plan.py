@@ -127,19 +127,22 @@ class PlanningResult:
         start_cost: V_o of the plan at the starting initial values of the search (see
             :meth:`Planner.starting_values`).
         final_cost: V_o of the optimised plan.
-        evaluations: Plan evaluations spent by the search.
-        iterations: Powell iterations.
+        evaluations: Plan evaluations spent by the search (L-BFGS: by its line searches; its
+            linearisations are counted in ``info["linearizations"]``).
+        iterations: Powell iterations, or L-BFGS iterations that lowered V_o.
         wall_time: Seconds of the search [s].
         plan: The optimised :class:`Plan`.
         initial_plan: The zero-self-motion :class:`Plan` (the initial solution).
         parameters: The optimised initial values [c_1; λ_g,1; ...].
         initial_parameters: The starting ones.
-        history: Best V_o after each Powell iteration.
-        success: SciPy's flag.
-        message: SciPy's message.
+        history: Best V_o after each iteration.
+        success: SciPy's flag (L-BFGS: it stopped on ``ftol``).
+        message: SciPy's message (L-BFGS: why it stopped).
         failed_evaluations: Evaluations that hit a singular configuration or diverged (given ``penalty``).
-        info: How the search started (``start``, the fit residuals of the starting arcs)
-            and each round's coordinates, conditioning, costs and evaluations.
+        info: How the search started (``start``, the fit residuals of the starting arcs),
+            its ``method`` and ``coordinates``; Powell: each round's coordinates,
+            conditioning, costs and evaluations; L-BFGS: ``linearizations``,
+            ``gradient_norms`` (|∇_w V_o| per iteration), ``memory``, ``differences``.
     """
 
     initial_cost: float

@@ -7,7 +7,8 @@ A plan is a sequence of tasks; task i starts from task i-1's final configuration
 .. math:: V_o = \\sum_i \\mu_i \\int_{t_{i0}}^{t_{if}} V_i(q, \\dot q)\\,dt \\qquad (16)
 
 is a smooth function of these numbers, which :meth:`Planner.optimize` minimises
-with SciPy's Powell method. The initial solution is the one with zero
+with SciPy's Powell method (the paper's) or by L-BFGS on its gradient in node
+coordinates (``method="l-bfgs"``, :mod:`mm_dyn.planning.lbfgs`). The initial solution is the one with zero
 self-motion throughout, q' = J_e⁺ [x_d'; 0] (:meth:`Planner.evaluate_pseudoinverse`).
 
 When β is stiff against Σ (large static forces), the Euler-Lagrange flow grows

@@ -1,9 +1,10 @@
-"""Powell's search over the planner's free initial values (:meth:`Planner.optimize`).
+"""The search over the planner's free initial values (:meth:`Planner.optimize`): Powell's method or L-BFGS.
 
 Every plan the search evaluates is the plan of some initial values [c; λ_g] of every
 task or shooting segment (the paper's free parameters); the options choose where
-the search starts and in which coordinates Powell moves (raw initial values, or the
-node coordinates of :class:`~mm_dyn.planning.shooting.NodeCoordinates`).
+the search starts, the method (Powell's, the paper's, or L-BFGS with the gradient of
+:mod:`mm_dyn.planning.lbfgs`) and in which coordinates Powell moves (raw initial values,
+or the node coordinates of :class:`~mm_dyn.planning.shooting.NodeCoordinates`).
 """
 
 from __future__ import annotations
@@ -15,12 +16,15 @@ from collections.abc import Callable
 import numpy as np
 
 from .._validation import as_vector
-from ..exceptions import InvalidArgumentError, MmDynError
+from ..exceptions import InvalidArgumentError, MmDynError, SimulationError
 from ..progress import Progress
 from .plan import PlanningResult
 
 #: Coordinates in which :meth:`Planner.optimize` lets Powell move.
 SEARCH_COORDINATES: tuple[str, ...] = ("nodes", "initial-values")
+
+#: Methods of :meth:`Planner.optimize`.
+SEARCH_METHODS: tuple[str, ...] = ("powell", "l-bfgs")
 
 
 class PowellSearch:
@@ -32,7 +36,8 @@ class PowellSearch:
         x0=None,
         *,
         start: str | object = "zero",
-        coordinates: str = "initial-values",
+        method: str = "powell",
+        coordinates: str | None = None,
         maxiter: int | None = None,
         maxfev: int | None = None,
         xtol: float = 1e-3,
@@ -42,17 +47,19 @@ class PowellSearch:
         rounds: int = 1,
         round_tol: float = 1e-4,
         step: float = 0.1,
+        memory: int = 10,
+        differences: str = "forward",
         hessian_step: float = 1e-3,
         penalty: float | None = None,
         progress: bool | None = None,
         callback: Callable[[np.ndarray, float], None] | None = None,
     ) -> PlanningResult:
-        """Search the initial values [c; λ_g](t0) of every segment with Powell's method (scipy.optimize.minimize).
+        """Search the initial values [c; λ_g](t0) of every segment: Powell's method, or L-BFGS.
 
         Every plan the search evaluates is the plan of some initial values (the
         paper's free parameters): it keeps the path and the no-slip constraint, and
         its V_o is integrated exactly. What the options change is where the search
-        starts and in which coordinates Powell moves.
+        starts, how it steps and in which coordinates.
 
         Args:
             x0: Starting initial values (overrides ``start``).
@@ -60,7 +67,12 @@ class PowellSearch:
                 (default, the paper's), ``"gradient-projection"`` (the arcs fitted through
                 a cheap local plan that descends β), or a motion to fit the arcs through
                 (a coarse :func:`~mm_dyn.planning.transcribe` result, a :class:`Plan`, ...).
-            coordinates: ``"initial-values"`` (default, the paper's): Powell moves
+            method: ``"powell"`` (default, the paper's: scipy.optimize.minimize) or
+                ``"l-bfgs"`` (:func:`mm_dyn.planning.lbfgs.lbfgs`: quasi-Newton steps in node
+                coordinates, with the gradient from each iteration's linearisation; it takes
+                ``maxiter`` (default 100), ``ftol``, ``step``, ``memory``, ``differences``,
+                ``penalty``, and no Powell option).
+            coordinates: ``"initial-values"`` (Powell's default, the paper's): Powell moves
                 [c; λ_g] directly; ``"nodes"``: Powell moves the segment end
                 configurations (:class:`~mm_dyn.planning.shooting.NodeCoordinates`,
                 re-linearised at the best plan every round), which keeps a change of
@@ -80,7 +92,10 @@ class PowellSearch:
                 (re-linearised, or with a new preconditioning Hessian); the rounds stop
                 early once one lowers V_o by less than ``round_tol`` relative.
             round_tol: Relative decrease below which no further round is run.
-            step: Length of the initial Powell directions in node coordinates [m or rad].
+            step: Length of the initial Powell directions in node coordinates [m or rad]; with
+                ``"l-bfgs"``, of its steepest-descent steps.
+            memory: L-BFGS curvature pairs kept.
+            differences: ``"forward"`` or ``"central"`` differences of L-BFGS's linearisations.
             hessian_step: Step of the finite-difference Hessian.
             penalty: Cost returned for initial values whose plan meets a singular
                 configuration or diverges, and the running cost at which a plan
@@ -93,14 +108,27 @@ class PowellSearch:
             The :class:`PlanningResult`.
 
         Raises:
-            InvalidArgumentError: an unknown ``start`` or ``coordinates``.
+            InvalidArgumentError: an unknown ``start``, ``method``, ``coordinates`` or
+                ``differences``, or ``coordinates="initial-values"`` with ``"l-bfgs"``.
         """
         from scipy.optimize import minimize
 
-        from .shooting import NodeCoordinates  # noqa: PLC0415 - shooting imports the planner
+        from .shooting import DIFFERENCES, NodeCoordinates  # noqa: PLC0415 - shooting imports the planner
 
+        if method not in SEARCH_METHODS:
+            raise InvalidArgumentError("method", method, f"one of {SEARCH_METHODS}")
+        if coordinates is None:
+            coordinates = "nodes" if method == "l-bfgs" else "initial-values"
         if coordinates not in SEARCH_COORDINATES:
             raise InvalidArgumentError("coordinates", coordinates, f"one of {SEARCH_COORDINATES}")
+        if method == "l-bfgs" and coordinates != "nodes":
+            raise InvalidArgumentError(
+                "coordinates",
+                coordinates,
+                "'nodes' with method='l-bfgs' (its gradient comes from the node linearisation)",
+            )
+        if differences not in DIFFERENCES:
+            raise InvalidArgumentError("differences", differences, f"one of {DIFFERENCES}")
         start_time = time.perf_counter()
         initial_plan = self.evaluate_pseudoinverse()
         if x0 is None:
@@ -108,6 +136,7 @@ class PowellSearch:
         else:
             x0, info = as_vector("x0", x0, self.n_parameters), {"start": "x0"}
         info["coordinates"] = coordinates
+        info["method"] = method
         try:
             v_start = self.cost(x0)
         except MmDynError:
@@ -115,6 +144,22 @@ class PowellSearch:
         v_init = min(v_start, initial_plan.total_cost)
         if penalty is None:
             penalty = 10.0 * abs(initial_plan.total_cost) + 1.0
+        if method == "l-bfgs":
+            return self._optimize_lbfgs(
+                x0,
+                v_start,
+                info,
+                initial_plan,
+                start_time,
+                maxiter,
+                ftol,
+                step,
+                memory,
+                differences,
+                penalty,
+                progress,
+                callback,
+            )
         if precondition is None:
             precondition = coordinates == "initial-values"
         bar = Progress("Powell search", unit="plan", enabled=progress)
@@ -211,6 +256,75 @@ class PowellSearch:
             info=info,
         )
 
+    def _optimize_lbfgs(
+        self,
+        x0,
+        v_start,
+        info,
+        initial_plan,
+        start_time,
+        maxiter,
+        ftol,
+        step,
+        memory,
+        differences,
+        penalty,
+        progress,
+        callback,
+    ) -> PlanningResult:
+        """:meth:`optimize` with ``method="l-bfgs"`` (:func:`mm_dyn.planning.lbfgs.lbfgs`)."""
+        from .lbfgs import lbfgs  # noqa: PLC0415 - lbfgs imports shooting, which imports the planner
+
+        if not math.isfinite(v_start):
+            raise SimulationError(
+                self.segment_list[0][2], "the plan of the starting initial values cannot be integrated"
+            )
+        bar = Progress("L-BFGS search", unit="iteration", enabled=progress)
+        bar.update(0, V_o=v_start)
+
+        def report(x: np.ndarray, v: float, gnorm: float) -> None:
+            bar.update(1, V_o=v, gradient=f"{gnorm:.3g}")
+            if callback is not None:
+                callback(np.array(x), v)
+
+        out = lbfgs(
+            self,
+            x0,
+            v_start,
+            maxiter=100 if maxiter is None else int(maxiter),
+            memory=memory,
+            ftol=ftol,
+            step=step,
+            differences=differences,
+            penalty=penalty,
+            report=report,
+        )
+        bar.close()
+        info.update(
+            linearizations=out.linearizations,
+            differences=differences,
+            memory=int(memory),
+            gradient_norms=out.gradient_norms,
+        )
+        plan = self.evaluate(out.parameters)
+        return PlanningResult(
+            initial_cost=initial_plan.total_cost,
+            start_cost=v_start,
+            final_cost=plan.total_cost,
+            evaluations=out.evaluations,
+            iterations=out.iterations,
+            wall_time=time.perf_counter() - start_time,
+            plan=plan,
+            initial_plan=initial_plan,
+            parameters=np.array(out.parameters),
+            initial_parameters=np.array(x0),
+            history=out.history,
+            success=out.success,
+            message=out.message,
+            failed_evaluations=out.failed_evaluations,
+            info=info,
+        )
+
 
 def _preconditioned_directions(fun, x: np.ndarray, h: float, penalty: float) -> np.ndarray | None:
     """Eigenvectors of a forward-difference Hessian of ``fun`` at x, scaled by min(1, 1/sqrt(|eig|)) (rows)."""
@@ -235,4 +349,4 @@ def _preconditioned_directions(fun, x: np.ndarray, h: float, penalty: float) -> 
     return (V * scale).T
 
 
-__all__ = ["SEARCH_COORDINATES", "PowellSearch"]
+__all__ = ["SEARCH_COORDINATES", "SEARCH_METHODS", "PowellSearch"]

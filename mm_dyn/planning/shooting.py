@@ -43,6 +43,9 @@ from ..exceptions import InvalidArgumentError, MmDynError, SimulationError
 #: Residual [m, rad] the fit sees for initial values whose segment cannot be integrated.
 _FIT_MISS = 1e3
 
+#: Difference schemes of :meth:`NodeCoordinates.linearize`.
+DIFFERENCES: tuple[str, ...] = ("central", "forward")
+
 #: Default gains k [s] tried by :func:`best_gradient_projection`.
 GRADIENT_PROJECTION_GAINS: tuple[float, ...] = (0.05, 0.1, 0.2, 0.5, 1.0, 2.0)
 
@@ -70,8 +73,19 @@ class NodeCoordinates:
         gain_inverse: M_j⁻¹ ((r+k)×(n-m)).
         start_gain: N_j ((n-m)×(n-m)).
         condition: cond(M_j) per segment.
-        step: Central-difference step used.
+        step: Difference step used.
         offsets: Where segment j's variables start in w (and in p), shape (K + 1,).
+        gradient: ∇_w V_o at w = 0, shape (n_parameters,), from the costs of the same
+            perturbed segment runs (no further integration); ``None`` where a segment fell
+            back to raw initial values. Moving node j moves segment j's end and segment
+            j+1's start, while segment j+1's initial values keep its own end in place (to
+            first order), so no later segment contributes:
+
+            .. math:: \\nabla_{w_j} V_o = C_{p,j} M_j^{-1}
+                + (C_{q,j+1} - C_{p,j+1} M_{j+1}^{-1} N_{j+1}) B_{j+1}^T E_j
+
+            with C_{p,j} = ∂c_j/∂p_j and C_{q,j} = ∂c_j/∂(B_jᵀ q_start) the derivatives of
+            segment j's cost c_j.
     """
 
     reference: np.ndarray
@@ -85,6 +99,7 @@ class NodeCoordinates:
     condition: np.ndarray
     step: float
     offsets: np.ndarray
+    gradient: np.ndarray | None = None
 
     @property
     def size(self) -> int:
@@ -92,18 +107,28 @@ class NodeCoordinates:
         return int(self.reference.size)
 
     @classmethod
-    def linearize(cls, planner, params, step: float = 1e-5) -> NodeCoordinates:
-        """Linearise every segment's flow around the plan of initial values ``params``.
+    def linearize(cls, planner, params, step: float = 1e-5, differences: str = "central") -> NodeCoordinates:
+        """Linearise every segment's flow (and its cost) around the plan of initial values ``params``.
 
-        Costs 2(r+k) + 2(n-m) integrations of each segment (the first: 2(r+k)).
+        Args:
+            planner: The :class:`~mm_dyn.planning.Planner`.
+            params: Reference initial values p̄ (n_parameters,).
+            step: Difference step [rad/s for c, multiplier units for λ_g; m or rad for q].
+            differences: ``"central"`` (default): 2(r+k) + 2(n-m) integrations of each segment
+                (the first: 2(r+k)), errors O(step²); ``"forward"``: half as many, O(step).
 
         Raises:
+            InvalidArgumentError: an unknown ``differences``.
             SimulationError, SingularConfigurationError: the reference plan itself fails.
         """
+        if differences not in DIFFERENCES:
+            raise InvalidArgumentError("differences", differences, f"one of {DIFFERENCES}")
+        central = differences == "central"
         p = np.array(params, dtype=float)
         offsets = planner.parameter_offsets
         q = planner.q0[planner.model.kin.kinematic_indices][planner.model.planned].copy()
         Qs, Qe, Bs, Es, Minv, Ns, cond = [], [], [], [], [], [], []
+        cost_p, cost_q = [], []  # C_p,j and C_q,j of every segment (None: it fell back)
         total = 0.0
         for j, (_, s, t0, tf) in enumerate(planner.segment_list):
             pj = p[offsets[j] : offsets[j + 1]]
@@ -118,22 +143,31 @@ class NodeCoordinates:
                 u, _, vt = np.linalg.svd(E.T @ Es[-1])
                 E = E @ (u @ vt)
 
-            def end(qs: np.ndarray, pp: np.ndarray, j=j, s=s) -> np.ndarray:
-                return planner.run_segment(j, qs, pp[: s.r], pp[s.r :]).q_final
+            def end(qs: np.ndarray, pp: np.ndarray, j=j, s=s) -> tuple[np.ndarray, float]:
+                r = planner.run_segment(j, qs, pp[: s.r], pp[s.r :])
+                return r.q_final, r.cost
+
+            def difference(plus, minus, E=E) -> tuple[np.ndarray, float]:
+                """(E^T Δq_end, Δcost) / (2 step) or / step, between two perturbed runs."""
+                (qp, cp), (qm, cm) = plus, minus
+                h = 2 * step if central else step
+                return E.T @ (qp - qm) / h, (cp - cm) / h
 
             n_p, n_s = pj.size, B.shape[1]
             M = np.empty((E.shape[1], n_p))
             N = np.zeros((E.shape[1], n_s))
+            Cp, Cq = np.empty(n_p), np.zeros(n_s)
+            here = (qe, run.cost)
             try:
                 for a in range(n_p):
                     e = np.zeros(n_p)
                     e[a] = step
-                    M[:, a] = E.T @ (end(q, pj + e) - end(q, pj - e)) / (2 * step)
+                    M[:, a], Cp[a] = difference(end(q, pj + e), end(q, pj - e) if central else here)
                 if j > 0:
                     for a in range(n_s):
                         d = step * B[:, a]
-                        N[:, a] = E.T @ (end(q + d, pj) - end(q - d, pj)) / (2 * step)
-                ok = np.isfinite(M).all() and np.isfinite(N).all()
+                        N[:, a], Cq[a] = difference(end(q + d, pj), end(q - d, pj) if central else here)
+                ok = all(np.isfinite(X).all() for X in (M, N, Cp, Cq))
             except MmDynError:
                 ok = False
             if ok and M.shape[0] == M.shape[1]:
@@ -144,8 +178,12 @@ class NodeCoordinates:
                 c = math.inf
             if ok:
                 Mi = np.linalg.inv(M)
+                cost_p.append(Cp)
+                cost_q.append(Cq)
             else:  # fall back to the raw initial values for this segment
                 Mi, N = np.eye(n_p, E.shape[1]), np.zeros((E.shape[1], n_s))
+                cost_p.append(None)
+                cost_q.append(None)
             Qs.append(q.copy())
             Qe.append(qe.copy())
             Bs.append(B)
@@ -154,6 +192,16 @@ class NodeCoordinates:
             Ns.append(N)
             cond.append(c)
             q = qe
+        gradient = None
+        if all(c is not None for c in cost_p):
+            parts = []
+            for j in range(len(Bs)):
+                gj = cost_p[j] @ Minv[j]
+                if j + 1 < len(Bs):
+                    # segment j+1 starts where node j moved it; its initial values hold its end in place
+                    gj = gj + (cost_q[j + 1] - cost_p[j + 1] @ Minv[j + 1] @ Ns[j + 1]) @ (Bs[j + 1].T @ Es[j])
+                parts.append(gj)
+            gradient = np.concatenate(parts)
         return cls(
             reference=p.copy(),
             reference_cost=total,
@@ -166,6 +214,7 @@ class NodeCoordinates:
             condition=np.array(cond),
             step=step,
             offsets=np.array(offsets),
+            gradient=gradient,
         )
 
     def initial_values(self, j: int, w: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -372,6 +421,7 @@ def fit_initial_values(
 
 
 __all__ = [
+    "DIFFERENCES",
     "GRADIENT_PROJECTION_GAINS",
     "FitResult",
     "LocalPlan",

@@ -1,0 +1,201 @@
+"""L-BFGS over the node coordinates: the planner's gradient-based search (``Planner.optimize(method="l-bfgs")``).
+
+Every iteration re-linearises the node coordinates w at the current plan
+(:meth:`~mm_dyn.planning.shooting.NodeCoordinates.linearize`), whose perturbed segment
+runs also give ∇_w V_o at no further cost. The step is L-BFGS's (the two-loop recursion,
+Nocedal & Wright, *Numerical Optimization*, Algorithm 7.4) over the last ``memory``
+curvature pairs
+
+.. math:: s_i = w_{i+1} - w_i, \\qquad y_i = \\nabla_w V_o(w_{i+1}) - \\nabla_w V_o(w_i),
+
+kept only where s_iᵀ y_i > 0. The coordinates change at every iteration: node j's
+variables are displacements in an orthonormal basis E_j of null(J) at the segment's end,
+so the pairs are carried into the new coordinates by the block rotation
+R = diag(E_j,newᵀ E_j,old) (the end configurations move little between iterations).
+Along the direction a backtracking line search (Armijo's condition, quadratic
+interpolation) evaluates exact plans: every plan the search visits keeps the path and
+the no-slip constraint, as Powell's do.
+
+On the double task of Eq. (53) the cost is not convex where the search starts (the
+node-coordinate Hessian at the gradient-projection start has eigenvalues from -37 to
+300), so the first iterations take steepest-descent steps of length ``step`` until
+curvature pairs with s_iᵀ y_i > 0 build up.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..exceptions import MmDynError
+
+#: Armijo's sufficient-decrease constant of the line search.
+ARMIJO = 1e-4
+
+#: Most plan evaluations of one line search.
+LINE_SEARCH_TRIALS = 10
+
+
+@dataclass
+class LBFGSOutcome:
+    """What :func:`lbfgs` found.
+
+    Attributes:
+        parameters: Initial values [c_1; λ_g,1; ...] of the best plan (n_parameters,).
+        cost: Its V_o.
+        history: V_o after each iteration (the start first).
+        gradient_norms: |∇_w V_o| at the start of each iteration.
+        evaluations: Plans evaluated by the line searches.
+        failed_evaluations: Of those, plans that met a singular configuration or diverged.
+        linearizations: Node linearisations (one per iteration; each costs 2(r+k) + 2(n-m)
+            integrations of every segment with central differences, half with forward ones).
+        iterations: Iterations that lowered V_o.
+        success: The relative decrease fell below ``ftol`` (rather than the budget running out
+            or the line search failing).
+        message: Why the search stopped.
+    """
+
+    parameters: np.ndarray
+    cost: float
+    history: list[float] = field(default_factory=list)
+    gradient_norms: list[float] = field(default_factory=list)
+    evaluations: int = 0
+    failed_evaluations: int = 0
+    linearizations: int = 0
+    iterations: int = 0
+    success: bool = False
+    message: str = ""
+
+
+def _two_loop(gradient: np.ndarray, pairs: list[tuple[np.ndarray, np.ndarray]], first_step: float) -> np.ndarray:
+    """-H ∇ by the two-loop recursion, H_0 = (sᵀy / yᵀy) I of the newest pair (no pairs: a step of ``first_step``)."""
+    r = gradient.copy()
+    alphas = []
+    for s, y in reversed(pairs):
+        a = float(s @ r) / float(y @ s)
+        alphas.append(a)
+        r -= a * y
+    if pairs:
+        s, y = pairs[-1]
+        r *= float(s @ y) / float(y @ y)
+    else:
+        r *= first_step / float(np.linalg.norm(gradient))
+    for (s, y), a in zip(pairs, reversed(alphas), strict=True):
+        b = float(y @ r) / float(y @ s)
+        r += (a - b) * s
+    return -r
+
+
+def _rotation(new, old) -> np.ndarray:
+    """R = diag(E_j,newᵀ E_j,old): node coordinates of ``old`` expressed in those of ``new``."""
+    R = np.zeros((new.size, new.size))
+    for j, (E_new, E_old) in enumerate(zip(new.end_basis, old.end_basis, strict=True)):
+        a, b = new.offsets[j], new.offsets[j + 1]
+        R[a:b, a:b] = E_new.T @ E_old
+    return R
+
+
+def lbfgs(
+    planner,
+    x0: np.ndarray,
+    cost0: float,
+    *,
+    maxiter: int = 100,
+    memory: int = 10,
+    ftol: float = 1e-6,
+    step: float = 0.05,
+    differences: str = "forward",
+    penalty: float = math.inf,
+    report: Callable[[np.ndarray, float, float], None] | None = None,
+) -> LBFGSOutcome:
+    """Minimise V_o over the node coordinates by L-BFGS, from the plan of initial values ``x0``.
+
+    Args:
+        planner: The :class:`~mm_dyn.planning.Planner`.
+        x0: Starting initial values (n_parameters,); ``cost0`` their V_o.
+        maxiter: Most iterations (each: one linearisation and a line search).
+        memory: Curvature pairs kept.
+        ftol: Stop once an iteration lowers V_o by less than ``ftol`` relative.
+        step: Length [m or rad] of the first step (steepest descent in node coordinates),
+            and of any step taken while no curvature pair is kept.
+        differences: ``"forward"`` or ``"central"`` differences of the linearisation.
+        penalty: Running cost at which a plan evaluation gives up (it counts as failed).
+        report: Called after each iteration with (initial values, V_o, |∇_w V_o|).
+    """
+    from .shooting import NodeCoordinates  # noqa: PLC0415 - shooting imports the planner
+
+    x, v = np.array(x0, dtype=float), float(cost0)
+    out = LBFGSOutcome(parameters=x, cost=v, history=[v])
+    pairs: list[tuple[np.ndarray, np.ndarray]] = []
+    previous = None  # (coordinates, gradient, step taken) of the last iteration
+    for _ in range(max(1, int(maxiter))):
+        try:
+            nc = NodeCoordinates.linearize(planner, x, differences=differences)
+        except MmDynError as e:
+            out.message = f"the plan could not be linearised: {e}"
+            break
+        out.linearizations += 1
+        g = nc.gradient
+        if g is None or not np.isfinite(g).all():
+            out.message = "a segment could not be linearised (its flow is singular there)"
+            break
+        gnorm = float(np.linalg.norm(g))
+        out.gradient_norms.append(gnorm)
+        if gnorm == 0.0:
+            out.success, out.message = True, "zero gradient"
+            break
+        if previous is not None:
+            nc_old, g_old, s_old = previous
+            R = _rotation(nc, nc_old)
+            pairs = [(R @ s, R @ y) for s, y in pairs]
+            s, y = R @ s_old, g - R @ g_old
+            if float(s @ y) > 1e-8 * float(np.linalg.norm(s) * np.linalg.norm(y)):
+                pairs = [*pairs, (s, y)][-max(1, int(memory)) :]
+        d = _two_loop(g, pairs, step)
+        slope = float(g @ d)
+        if not slope < 0.0:  # not a descent direction: forget the pairs
+            pairs = []
+            d = -step * g / gnorm
+            slope = float(g @ d)
+        alpha, found = 1.0, False
+        for _ in range(LINE_SEARCH_TRIALS):
+            out.evaluations += 1
+            try:
+                with np.errstate(over="ignore", invalid="ignore"):
+                    runs, _, used = planner._integrate(alpha * d, record=False, coordinates=nc, cost_limit=penalty)
+                trial = float(sum(r.cost for r in runs))
+            except MmDynError:
+                trial = math.inf
+            if not math.isfinite(trial):
+                out.failed_evaluations += 1
+                alpha *= 0.1
+                continue
+            if trial <= v + ARMIJO * alpha * slope:
+                found = True
+                break
+            # the minimiser of the quadratic through V_o(0), its slope and V_o(alpha), kept in [0.1, 0.5] alpha
+            a_min = -slope * alpha * alpha / (2.0 * (trial - v - slope * alpha))
+            alpha = min(max(a_min, 0.1 * alpha), 0.5 * alpha)
+        if not found:
+            out.message = "the line search found no decrease along the L-BFGS direction"
+            break
+        previous = (nc, g, alpha * d)
+        decrease = v - trial
+        x, v = np.array(used, dtype=float), trial
+        out.parameters, out.cost = x, v
+        out.history.append(v)
+        out.iterations += 1
+        if report is not None:
+            report(x, v, gnorm)
+        if decrease < ftol * abs(v):
+            out.success, out.message = True, f"an iteration lowered V_o by less than ftol = {ftol:g} (relative)"
+            break
+    else:
+        out.message = f"maximum number of iterations ({int(maxiter)}) reached"
+    return out
+
+
+__all__ = ["ARMIJO", "LINE_SEARCH_TRIALS", "LBFGSOutcome", "lbfgs"]
