@@ -124,6 +124,10 @@ def lbfgs(
         differences: ``"forward"`` or ``"central"`` differences of the linearisation.
         penalty: Running cost at which a plan evaluation gives up (it counts as failed).
         report: Called after each iteration with (initial values, V_o, |∇_w V_o|).
+
+    Returns:
+        The :class:`LBFGSOutcome`: the best plan's initial values and V_o, and why it stopped
+        (it never raises on a plan that fails: such trials count as failed evaluations).
     """
     from .shooting import NodeCoordinates  # noqa: PLC0415 - shooting imports the planner
 
