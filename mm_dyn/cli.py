@@ -90,6 +90,10 @@ def cmd_reproduce(args) -> int:
         if args.experiment == "robustness":
             kwargs = {"draws": args.draws, "outside_draws": args.outside_draws}
             kwargs.update(scheduler=args.scheduler, workers=args.workers)
+        if args.experiment == "planning":
+            from .experiments.planning import YIELD_NICENESS  # noqa: PLC0415
+
+            kwargs = {"yield_niceness": YIELD_NICENESS}  # this process ends with the experiment
         with step(f"mm-dyn reproduce {args.experiment}"):
             experiments.get(args.experiment).run(out, html=args.html, quick=args.quick, **kwargs)
         return 0

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 
 import numpy as np
 import pytest
@@ -595,7 +596,9 @@ def test_task_derivatives_by_finite_differences():
 def test_reproduction_quick(tmp_path):
     from mm_dyn.experiments import planning
 
+    niceness = os.nice(0)
     metrics = planning.run(tmp_path, quick=True)
+    assert os.nice(0) == niceness  # a Python caller's process keeps its priority (only the command yields)
     saved = json.loads((tmp_path / "metrics.json").read_text())
     assert saved["initial_solution"]["V_o"] == pytest.approx(metrics["initial_solution"]["V_o"])
     for f in ("fig3_motion.png", "fig4_torque.png"):

@@ -18,8 +18,10 @@ direct transcription (:func:`~mm_dyn.planning.transcribe`).
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
+import os
 import time
 from pathlib import Path
 
@@ -70,6 +72,12 @@ SETTINGS: dict = {
 
 #: Largest relative excess of the planner's optimum over the transcription optimum that counts as agreement.
 AGREEMENT = 0.02
+
+#: Niceness ``mm-dyn reproduce planning`` adds to its own process once the search from the
+#: gradient-projection start runs in a second one: that search is the experiment's critical path, and
+#: the rest (transcriptions, the coarse-start search, figures) has time to spare beside it. (A process
+#: cannot take niceness back, so :func:`run` called from Python leaves the caller's alone by default.)
+YIELD_NICENESS = 5
 
 
 def initial_configuration(robot) -> np.ndarray:
@@ -255,7 +263,9 @@ def _start_generic_search(quick: bool, parallel: bool | None):
     return future
 
 
-def run(out_dir: Path, *, html: bool = False, quick: bool = False, parallel: bool | None = None) -> dict:
+def run(
+    out_dir: Path, *, html: bool = False, quick: bool = False, parallel: bool | None = None, yield_niceness: int = 0
+) -> dict:
     """Plan the double task, write ``metrics.json``, ``fig3_motion.png``, ``fig4_torque.png`` (and an HTML animation).
 
     Args:
@@ -264,6 +274,9 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False, parallel: boo
         quick: A short search and a coarse transcription (for tests).
         parallel: Run the search from the gradient-projection start in a second process
             (``None``: when this process may use two cores or more). The numbers are the same.
+        yield_niceness: Niceness this process adds to itself while that second process runs,
+            so that the search, the longest part, is not slowed by the rest (the command line
+            passes :data:`YIELD_NICENESS`; it stays with the process).
 
     Returns:
         The metrics.
@@ -274,6 +287,9 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False, parallel: boo
     out_dir.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
     pending = _start_generic_search(quick, parallel)
+    if pending is not None and yield_niceness > 0:
+        with contextlib.suppress(OSError):  # no niceness on this platform: run as before
+            os.nice(int(yield_niceness))
     robot = load(SETTINGS["robot"])
     planner = make_planner(robot)
     rho = planner.growth_rates()
@@ -452,4 +468,12 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False, parallel: boo
     return metrics
 
 
-__all__ = ["AGREEMENT", "SETTINGS", "generic_search", "initial_configuration", "make_planner", "run"]
+__all__ = [
+    "AGREEMENT",
+    "SETTINGS",
+    "YIELD_NICENESS",
+    "generic_search",
+    "initial_configuration",
+    "make_planner",
+    "run",
+]
