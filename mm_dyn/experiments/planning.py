@@ -56,7 +56,8 @@ SETTINGS: dict = {
     # The cost is not convex at that start, so it begins with steepest-descent steps of 0.05; it
     # stops once an iteration lowers V_o by less than 1e-5 (Powell there, 30 evaluations per
     # re-linearised round until a round gained less than 0.1 %, ended +0.51 % above the
-    # transcription optimum after 16 rounds, 496 evaluations, 151 s)
+    # transcription optimum after 16 rounds and 496 evaluations: 108 s where L-BFGS took 82 s in one
+    # run of benchmarks/bench_planning.py --generic)
     "generic_start": {
         "start": "gradient-projection",
         "method": "l-bfgs",
@@ -274,9 +275,10 @@ def run(
         quick: A short search and a coarse transcription (for tests).
         parallel: Run the search from the gradient-projection start in a second process
             (``None``: when this process may use two cores or more). The numbers are the same.
-        yield_niceness: Niceness this process adds to itself while that second process runs,
+        yield_niceness: Niceness this process adds to itself once that second process runs,
             so that the search, the longest part, is not slowed by the rest (the command line
-            passes :data:`YIELD_NICENESS`; it stays with the process).
+            passes :data:`YIELD_NICENESS`). It stays for the rest of the process: a process
+            cannot take niceness back.
 
     Returns:
         The metrics.

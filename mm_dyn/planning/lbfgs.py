@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..exceptions import MmDynError
+from ..progress import Progress
 
 #: Armijo's sufficient-decrease constant of the line search.
 ARMIJO = 1e-4
@@ -109,7 +110,8 @@ def lbfgs(
     step: float = 0.05,
     differences: str = "forward",
     penalty: float = math.inf,
-    report: Callable[[np.ndarray, float, float], None] | None = None,
+    progress: bool | None = None,
+    callback: Callable[[np.ndarray, float], None] | None = None,
 ) -> LBFGSOutcome:
     """Minimise V_o over the node coordinates by L-BFGS, from the plan of initial values ``x0``.
 
@@ -123,7 +125,9 @@ def lbfgs(
             and of any step taken while no curvature pair is kept.
         differences: ``"forward"`` or ``"central"`` differences of the linearisation.
         penalty: Running cost at which a plan evaluation gives up (it counts as failed).
-        report: Called after each iteration with (initial values, V_o, |∇_w V_o|).
+        progress: ``None`` or ``True``: report each iteration (:class:`mm_dyn.progress.Progress`);
+            ``False``: silent.
+        callback: Called after each iteration with (initial values of the current plan, V_o).
 
     Returns:
         The :class:`LBFGSOutcome`: the best plan's initial values and V_o, and why it stopped
@@ -133,6 +137,8 @@ def lbfgs(
 
     x, v = np.array(x0, dtype=float), float(cost0)
     out = LBFGSOutcome(parameters=x, cost=v, history=[v])
+    bar = Progress("L-BFGS search", unit="iteration", enabled=progress)
+    bar.update(0, V_o=v)
     pairs: list[tuple[np.ndarray, np.ndarray]] = []
     previous = None  # (coordinates, gradient, step taken) of the last iteration
     for _ in range(max(1, int(maxiter))):
@@ -192,13 +198,15 @@ def lbfgs(
         out.parameters, out.cost = x, v
         out.history.append(v)
         out.iterations += 1
-        if report is not None:
-            report(x, v, gnorm)
+        bar.update(1, V_o=v, gradient=f"{gnorm:.3g}")
+        if callback is not None:
+            callback(np.array(x), v)
         if decrease < ftol * abs(v):
             out.success, out.message = True, f"an iteration lowered V_o by less than ftol = {ftol:g} (relative)"
             break
     else:
         out.message = f"maximum number of iterations ({int(maxiter)}) reached"
+    bar.close()
     return out
 
 

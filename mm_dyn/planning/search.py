@@ -113,6 +113,7 @@ class PowellSearch:
         """
         from scipy.optimize import minimize
 
+        from .lbfgs import lbfgs  # noqa: PLC0415 - lbfgs imports shooting, which imports the planner
         from .shooting import DIFFERENCES, NodeCoordinates  # noqa: PLC0415 - shooting imports the planner
 
         if method not in SEARCH_METHODS:
@@ -145,20 +146,42 @@ class PowellSearch:
         if penalty is None:
             penalty = 10.0 * abs(initial_plan.total_cost) + 1.0
         if method == "l-bfgs":
-            return self._optimize_lbfgs(
+            if not math.isfinite(v_start):
+                raise SimulationError(
+                    self.segment_list[0][2], "the plan of the starting initial values cannot be integrated"
+                )
+            out = lbfgs(
+                self,
                 x0,
                 v_start,
-                info,
+                maxiter=100 if maxiter is None else int(maxiter),
+                memory=memory,
+                ftol=ftol,
+                step=step,
+                differences=differences,
+                penalty=penalty,
+                progress=progress,
+                callback=callback,
+            )
+            info.update(
+                linearizations=out.linearizations,
+                differences=differences,
+                memory=int(memory),
+                gradient_norms=out.gradient_norms,
+            )
+            return self._result(
+                out.parameters,
+                x0,
+                v_start,
                 initial_plan,
                 start_time,
-                maxiter,
-                ftol,
-                step,
-                memory,
-                differences,
-                penalty,
-                progress,
-                callback,
+                info,
+                evaluations=out.evaluations,
+                iterations=out.iterations,
+                history=out.history,
+                success=out.success,
+                message=out.message,
+                failed=out.failed_evaluations,
             )
         if precondition is None:
             precondition = coordinates == "initial-values"
@@ -236,14 +259,46 @@ class PowellSearch:
                 break
         bar.close()
         info["rounds"] = round_info
-        x_best = np.array(state["x"], dtype=float)
+        return self._result(
+            state["x"],
+            x0,
+            v_start,
+            initial_plan,
+            start_time,
+            info,
+            evaluations=state["evals"],
+            iterations=nit,
+            history=history,
+            success=success,
+            message=message,
+            failed=state["failed"],
+        )
+
+    def _result(
+        self,
+        x_best,
+        x0,
+        v_start: float,
+        initial_plan,
+        start_time: float,
+        info: dict,
+        *,
+        evaluations: int,
+        iterations: int,
+        history: list[float],
+        success: bool,
+        message: str,
+        failed: int,
+    ) -> PlanningResult:
+        """The :class:`PlanningResult` of a search that ended at initial values ``x_best`` (the plan recorded)."""
+        x_best = np.array(x_best, dtype=float)
         plan = self.evaluate(x_best)
         return PlanningResult(
             initial_cost=initial_plan.total_cost,
             start_cost=v_start,
             final_cost=plan.total_cost,
-            evaluations=state["evals"],
-            iterations=nit,
+            evaluations=evaluations,
+            iterations=iterations,
             wall_time=time.perf_counter() - start_time,
             plan=plan,
             initial_plan=initial_plan,
@@ -252,76 +307,7 @@ class PowellSearch:
             history=history,
             success=success,
             message=message,
-            failed_evaluations=state["failed"],
-            info=info,
-        )
-
-    def _optimize_lbfgs(
-        self,
-        x0,
-        v_start,
-        info,
-        initial_plan,
-        start_time,
-        maxiter,
-        ftol,
-        step,
-        memory,
-        differences,
-        penalty,
-        progress,
-        callback,
-    ) -> PlanningResult:
-        """:meth:`optimize` with ``method="l-bfgs"`` (:func:`mm_dyn.planning.lbfgs.lbfgs`)."""
-        from .lbfgs import lbfgs  # noqa: PLC0415 - lbfgs imports shooting, which imports the planner
-
-        if not math.isfinite(v_start):
-            raise SimulationError(
-                self.segment_list[0][2], "the plan of the starting initial values cannot be integrated"
-            )
-        bar = Progress("L-BFGS search", unit="iteration", enabled=progress)
-        bar.update(0, V_o=v_start)
-
-        def report(x: np.ndarray, v: float, gnorm: float) -> None:
-            bar.update(1, V_o=v, gradient=f"{gnorm:.3g}")
-            if callback is not None:
-                callback(np.array(x), v)
-
-        out = lbfgs(
-            self,
-            x0,
-            v_start,
-            maxiter=100 if maxiter is None else int(maxiter),
-            memory=memory,
-            ftol=ftol,
-            step=step,
-            differences=differences,
-            penalty=penalty,
-            report=report,
-        )
-        bar.close()
-        info.update(
-            linearizations=out.linearizations,
-            differences=differences,
-            memory=int(memory),
-            gradient_norms=out.gradient_norms,
-        )
-        plan = self.evaluate(out.parameters)
-        return PlanningResult(
-            initial_cost=initial_plan.total_cost,
-            start_cost=v_start,
-            final_cost=plan.total_cost,
-            evaluations=out.evaluations,
-            iterations=out.iterations,
-            wall_time=time.perf_counter() - start_time,
-            plan=plan,
-            initial_plan=initial_plan,
-            parameters=np.array(out.parameters),
-            initial_parameters=np.array(x0),
-            history=out.history,
-            success=out.success,
-            message=out.message,
-            failed_evaluations=out.failed_evaluations,
+            failed_evaluations=failed,
             info=info,
         )
 
