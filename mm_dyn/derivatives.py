@@ -254,11 +254,15 @@ class DerivativesMixin:
                 return ForwardDynamicsDerivatives(*_forward_general(self, q, v, tau, variant)[:5])
             self._basis_parts()
             out = self._fd_derivatives(q, v, tau, variant)
-        if fast and not math.isfinite(out.vdot.dot(out.vdot)):
-            # NaN/inf in an input reach v' (every coordinate enters the dynamics): name the argument
+        if not math.isfinite(out.vdot.dot(out.vdot)):
+            # NaN/inf in an input reach v' (every coordinate enters the dynamics): name the argument;
+            # with finite arguments, the reduced form's Cholesky names a singular K = Fᵀ M F (the KKT
+            # solves in C++ return NaN there instead)
             self._check_q(q)
             self._check_v(v)
             self._check_tau(tau)
+            if model == "full" and self._fast_derivatives:
+                self._reduced(q, v, "full").forward(tau)
         return out
 
     def _fd_derivatives(self, q, v, tau, variant) -> ForwardDynamicsDerivatives:
@@ -298,8 +302,10 @@ class DerivativesMixin:
         ∂/∂(x_b, y_b) Rᵀ(phi), ∂/∂phi = ∂/∂θ_b, and the joints as in q. Where v holds the
         base rates, μ = P(phi)ᵀ v and v' = P μ' + phi' P' μ add the chain rule through P.
         """
-        c, s = math.cos(q[2]), math.sin(q[2])
         body = self._body
+        if self._plain and body.folded is None and body._blocks is None:
+            return self._kkt_derivatives(q, v, tau)
+        c, s = math.cos(q[2]), math.sin(q[2])
         if body.folded is not None:
             dq_, dmu, dtau, K, mudot = self._folded_derivatives(q, v, tau, c, s)
             return self._with_base_rates(q, v, c, s, dq_, dmu, dtau, K, mudot)
@@ -331,6 +337,19 @@ class DerivativesMixin:
             fx, fy = tau[0], tau[1]
             X[0, 2] -= -s * fx + c * fy
             X[1, 2] -= -c * fx - s * fy
+        elif blocks is None:
+            # -K⁻¹ Ñᵀ X: one Cholesky solve with every right-hand side, in place. The right-hand
+            # side -Ñᵀ X = [-Ñᵀ ∂ID_b/∂q_b, -Ñᵀ(∂ID_b/∂ν + D)Ñ, Ñᵀ E] is written transposed into a
+            # C-ordered buffer, whose transpose is the Fortran-ordered array LAPACK solves in place
+            # (no concatenation, no copy); its last block is constant.
+            rhs_t = np.empty((n + nv + nu_, nv))
+            dq.T.dot(body.neg_N0, out=rhs_t[:n])
+            dnuN.T.dot(body.neg_N0, out=rhs_t[n : n + nv])
+            rhs_t[n + nv :] = self._products_with_N()[3]
+            sol = rhs_t.T
+            _spd_solve_in_place(K, sol)
+            dq_, dmu, dtau = sol[:, :n], sol[:, n : n + nv], sol[:, n + nv :]
+            return self._with_base_rates(q, v, c, s, dq_, dmu, dtau, K, nudot[body.independent])
         else:
             X = np.concatenate((dq, dnuN, self._neg_E), axis=1)
         if blocks is None:
@@ -349,8 +368,47 @@ class DerivativesMixin:
         dq_, dmu, dtau = sol[:, :n], sol[:, n : n + nv], sol[:, n + nv :]
         return self._with_base_rates(q, v, c, s, dq_, dmu, dtau, K, nudot[body.independent])
 
-    def _products_with_N(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(D Ñ, Ñᵀ D Ñ, Ñᵀ E) at β = 0, kept in ``_constant_products``.
+    def _kkt_derivatives(self, q, v, tau) -> ForwardDynamicsDerivatives:
+        """:meth:`_fd_derivatives_full` on small trees where v holds no base rates and τ no base forces.
+
+        The rows of -K⁻¹ Ñᵀ are those of the KKT form: K⁻¹ Ñᵀ = (P M_b⁻¹)_i, the independent
+        rows of the top-left block of [[M_b, Aᵀ], [A, 0]]⁻¹, which
+        ``pin.getKKTContactDynamicMatrixInverse`` forms from the factorisation of the KKT
+        solve that gave ν' (no second factorisation). So, with X as in
+        :meth:`_fd_derivatives_full` and its input block -E,
+
+            ∂μ'/∂q_b = -(P M_b⁻¹)_i ∂ID_b/∂q_b,  ∂μ'/∂μ = -(P M_b⁻¹)_i (∂ID_b/∂ν + D) Ñ,
+            ∂μ'/∂τ = (P M_b⁻¹)_i E,
+
+        and μ = v, v' = μ' here. Inlined, because the optimisers call it per node and iteration.
+        """
+        body = self._body
+        c, s = math.cos(q[2]), math.sin(q[2])
+        N = body.N0
+        nu = N.dot(v)
+        if self._has_friction:
+            tau_b = self._neg_damping * nu
+            tau_b[self._E_slice] += tau
+        else:
+            tau_b = self._tau_b  # only its input rows are ever written: zero elsewhere
+            tau_b[self._E_slice] = tau
+        nudot = body.acceleration(q, c, s, nu, tau_b)  # the KKT solve; it also writes q_b
+        model, data = body.model, body.data
+        ind = body.independent
+        # before the RNEA derivatives below, which overwrite the data of the KKT solve's factorisation
+        kkt_inv = pin.getKKTContactDynamicMatrixInverse(model, data, body.A)
+        dq, dnu, M = pin.computeRNEADerivatives(model, data, body.qb, nu, nudot)  # views of data
+        rows = kkt_inv[ind, : self.n]  # (P M_b⁻¹)_i
+        neg_rows = np.negative(rows)
+        dnuN = dnu.dot(N)
+        if self._has_friction:
+            dnuN += self._products_with_N()[0]  # D Ñ
+        return ForwardDynamicsDerivatives(
+            nudot[ind], neg_rows.dot(dq), neg_rows.dot(dnuN), rows[:, self._E_slice], body.N0T.dot(M.dot(N))
+        )
+
+    def _products_with_N(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(D Ñ, Ñᵀ D Ñ, Ñᵀ E, (Ñᵀ E)ᵀ C-ordered) at β = 0, kept in ``_constant_products``.
 
         Constant where Ñ is (no casters). The first two depend on the damping D, so the
         damping setter drops the cache; Ñᵀ E does not, and is recomputed with them (one
@@ -360,7 +418,8 @@ class DerivativesMixin:
         if products is None:
             N0 = self._body.N0
             DN = self._damping[:, None] * N0
-            products = self._constant_products = (DN, self._body.N0T.dot(DN), -self._body.N0T.dot(self._neg_E))
+            NtE = -self._body.N0T.dot(self._neg_E)
+            products = self._constant_products = (DN, self._body.N0T.dot(DN), NtE, np.ascontiguousarray(NtE.T))
         return products
 
     def _folded_derivatives(self, q, v, tau, c, s):
@@ -381,7 +440,7 @@ class DerivativesMixin:
         dq_[:, body.kept] = ddq_dq
         dq_[:, :2] = 0.0  # x, y: the dynamics do not depend on where the platform is (as in the KKT path)
         dmu = ddq_dv.copy()
-        _, NtDN, NtE = self._products_with_N()
+        _, NtDN, NtE, _ = self._products_with_N()
         if self._has_friction:
             dmu -= Minv.dot(NtDN)
         dtau = Minv.dot(NtE)

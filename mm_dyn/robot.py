@@ -200,6 +200,7 @@ class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin, Deriva
         self.wheel_names: tuple[str, ...] = tuple(w.joint for w in resolved)
         self.wheel_indices = np.array([w.index for w in resolved], dtype=int)
         self.caster_indices = np.array([i for c in casters for i in (c.swivel_index, c.wheel_index)], dtype=int)
+        self._kinematic = np.setdiff1d(np.arange(self.n), self.wheel_indices)  # kinematic_indices, once
         self.mimic_joints: tuple[MimicJoint, ...] = tuple(
             MimicJoint(
                 s.joint,
@@ -303,7 +304,7 @@ class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin, Deriva
                 "dependent coordinates yet; plan on a model without them (locked_joints=[...] for mimic joints) "
                 "or use the full dynamics (robot.F, simulate)"
             )
-        return np.setdiff1d(np.arange(self.n), self.wheel_indices)
+        return self._kinematic.copy()
 
     def no_slip_matrix(self, q: np.ndarray) -> np.ndarray:
         """G(q) ∈ R^{k_g×n_k}: no-slip constraints G(q) q'_k = 0 on the kinematic coordinates (Eq. 5).
