@@ -178,6 +178,37 @@ def test_mpc_tracks_a_line_with_another_plant():
     assert np.abs(traj.constraint_violation()).max() < 1e-8
 
 
+@pytest.mark.parametrize("mu", [1e-9, None])
+def test_mpc_torque_does_not_alternate_on_a_redundant_task(mu):
+    """planar_2dof tracks the 5.3 circle with its end effector alone (2 of 4 inputs free).
+
+    With one FDDP iteration per period and μ = 1e-9, the step in the nearly free directions
+    overshoots after about 2 s: the applied torque changes by tenths of a N·m from one 20 ms
+    period to the next. The default μ of the warm-started solves keeps the changes at the
+    smooth tracking rate (a few mN·m per period).
+    """
+    from mm_dyn.experiments import two_step as ts_exp  # noqa: PLC0415
+
+    robot = mm_dyn.load("planar_2dof")
+    task = {t.name: t for t in ts_exp.make_tasks(robot, ts_exp.geometry(robot))}["circle"]
+
+    def costs(running=True):
+        c = [FramePositionCost(lambda t: task.desired_ee(np.atleast_1d(t))[0], 1e4, axes="xy")]
+        return [*c, TorqueRegularization(1e-3), VelocityRegularization(1e-3)] if running else c
+
+    kwargs = {} if mu is None else {"regularization": mu}
+    ctrl = MPCController(robot, costs, lambda: costs(False), horizon=1.0, nodes=50, **kwargs)
+    traj = mm_dyn.simulate(robot, ctrl, task.q0, np.zeros(robot.nv), 4.0, 4e-3)
+    applied, t = traj.tau[::5], traj.t[::5]  # one value per 20 ms period
+    change = np.abs(np.diff(applied, axis=0)).max(axis=1)[t[1:] > 3.0]
+    err = np.linalg.norm(traj.ee_position[:, :2] - task.desired_ee(traj.t), axis=1)
+    assert np.sqrt(np.mean(err**2)) < 1e-4  # tracking is fine either way
+    if mu is None:
+        assert np.median(change) < 0.02, np.median(change)
+    else:
+        assert np.median(change) > 0.1, np.median(change)
+
+
 def test_mpc_sampling_faster_than_the_nodes_respects_torque_bounds():
     """Period 10 ms over 20 ms nodes (the warm start shifts by half a node); tight wheel bounds stay respected."""
     robot = mm_dyn.load("planar_2dof")
@@ -206,6 +237,9 @@ def test_mpc_sampling_faster_than_the_nodes_respects_torque_bounds():
     assert np.linalg.norm(traj.ee_position[-1] - goal) < 1e-3
     with pytest.raises(mm_dyn.InvalidArgumentError, match="period"):
         MPCController(robot, [TorqueRegularization()], horizon=1.0, nodes=50, period=0.04)
+    for bad in (-1e-4, float("nan"), float("inf"), "1e-4"):
+        with pytest.raises(mm_dyn.InvalidArgumentError, match="regularization"):
+            MPCController(robot, [TorqueRegularization()], horizon=1.0, nodes=50, regularization=bad)
 
 
 def test_errors(monkeypatch):

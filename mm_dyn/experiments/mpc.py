@@ -47,6 +47,9 @@ SETTINGS: dict = {
         "integrator": "euler",
         "iterations_per_period": 1,
         "first_solve_iterations": 50,
+        # μ of the warm-started solves' backward pass (MPCController's default): with 1e-9 the torque
+        # alternated from one period to the next on the redundant 5.3 line and circle tasks
+        "regularization": 1e-4,
         "torque_bounds": "URDF effort limits (box-FDDP)",
     },
     "5.1": {
@@ -153,6 +156,7 @@ def _section_52(t_final: float) -> tuple[dict, dict]:
                 nodes=s["nodes"],
                 iterations=SETTINGS["mpc"]["iterations_per_period"],
                 first_iterations=SETTINGS["mpc"]["first_solve_iterations"],
+                regularization=SETTINGS["mpc"]["regularization"],
             ),
             "sliding_mode": SlidingModeController(
                 est,
@@ -221,6 +225,7 @@ def _section_53(t_final: float) -> tuple[dict, dict]:
                 nodes=s["nodes"],
                 iterations=SETTINGS["mpc"]["iterations_per_period"],
                 first_iterations=SETTINGS["mpc"]["first_solve_iterations"],
+                regularization=SETTINGS["mpc"]["regularization"],
             ),
             "two_step": TwoStepController(
                 robot,
@@ -308,6 +313,7 @@ def _section_51(t_end: float | None) -> tuple[dict, dict]:
         nodes=s["nodes"],
         iterations=SETTINGS["mpc"]["iterations_per_period"],
         first_iterations=SETTINGS["mpc"]["first_solve_iterations"],
+        regularization=SETTINGS["mpc"]["regularization"],
         disturbance=tau_f,
     )
 

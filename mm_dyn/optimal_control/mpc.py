@@ -8,6 +8,7 @@ plant state there and held (zero-order hold) until t_{j+1}; see
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -40,6 +41,14 @@ class MPCController(Controller):
         iterations: FDDP iterations per sampling instant.
         first_iterations: FDDP iterations of the first (cold) solve.
         torque_bounds: Bound τ by the URDF effort limits.
+        regularization: Initial regularisation μ of the backward pass (Q_uu + μ I) in each
+            warm-started solve; the cold first solve keeps the optimiser's 1e-9. With one
+            iteration per period each solve takes one Gauss-Newton step and applies its first
+            control. Where the costs leave directions almost free (a redundant robot tracking
+            only its end effector, with a light torque cost: Q_uu ≈ w_τ dt ≈ 2e-5 there), that
+            step overshoots and the applied torque alternates from one period to the next
+            (±0.27 N·m on the joints of planar_2dof tracking the 5.3 circle with μ = 1e-9);
+            μ = 1e-4 damps the step and removes it, at no cost in solve time.
         disturbance: Optional ``(t_k, q, v) -> τ_b`` evaluated at each sampling instant for every
             node time t_k with the measured (q, v): a known input-space disturbance in the model,
             x' = f(x, τ + τ_b(t_k)) (see :meth:`TrajectoryOptimizer.set_input_offset`).
@@ -68,9 +77,13 @@ class MPCController(Controller):
         iterations: int = 1,
         first_iterations: int = 50,
         torque_bounds: bool = True,
+        regularization: float = 1e-4,
         disturbance=None,
     ) -> None:
         super().__init__(robot, model)
+        if not (isinstance(regularization, int | float | np.floating) and 0.0 <= regularization < math.inf):
+            raise InvalidArgumentError("regularization", regularization, "a finite regularisation μ ≥ 0")
+        self.regularization = float(regularization)
         if disturbance is not None and not callable(disturbance):
             raise InvalidArgumentError("disturbance", disturbance, "a callable (t, q, v) -> tau_b or None")
         self.disturbance = disturbance
@@ -141,6 +154,7 @@ class MPCController(Controller):
                 max_iterations=self.first_iterations if cold else self.iterations,
                 init_xs=xs,
                 init_us=us,
+                **({} if cold else {"regularization": self.regularization}),
             )
             self._xs, self._us, self._t_prev = res.xs, res.us, t
             self._u = np.clip(res.us[0], self.optimizer.u_lb, self.optimizer.u_ub)
