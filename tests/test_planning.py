@@ -373,6 +373,24 @@ def test_node_coordinates_gradient_matches_central_differences_of_the_cost(rng, 
     assert err < tolerance, err
 
 
+def test_linearization_reuses_the_runs_of_the_plan_it_is_given(rng):
+    """The search's accepted plan as the reference runs: the same coordinates as integrating them again."""
+    from mm_dyn.planning.shooting import NodeCoordinates
+
+    planner = _stiff_planner(make_robot("planar_2dof"), segments=(2, 2))
+    pbar = 0.05 * rng.normal(size=planner.n_parameters)
+    runs, _, used = planner._integrate(pbar, record=False)
+    fresh = NodeCoordinates.linearize(planner, used, differences="forward")
+    reused = NodeCoordinates.linearize(planner, used, differences="forward", runs=runs)
+    np.testing.assert_array_equal(reused.gradient, fresh.gradient)
+    np.testing.assert_array_equal(reused.q_end, fresh.q_end)
+    assert reused.reference_cost == fresh.reference_cost
+    for a, b in zip(reused.gain_inverse, fresh.gain_inverse, strict=True):
+        np.testing.assert_array_equal(a, b)
+    with pytest.raises(mm_dyn.InvalidArgumentError, match="runs"):
+        NodeCoordinates.linearize(planner, used, runs=runs[:1])
+
+
 def test_lbfgs_reaches_the_transcription_optimum():
     """L-BFGS in node coordinates from a coarse transcription against an independent fine one."""
     robot = make_robot("planar_2dof")

@@ -141,9 +141,10 @@ def lbfgs(
     bar.update(0, V_o=v)
     pairs: list[tuple[np.ndarray, np.ndarray]] = []
     previous = None  # (coordinates, gradient, step taken) of the last iteration
+    runs = None  # the segment runs of the accepted plan: the next linearisation's reference runs
     for _ in range(max(1, int(maxiter))):
         try:
-            nc = NodeCoordinates.linearize(planner, x, differences=differences)
+            nc = NodeCoordinates.linearize(planner, x, differences=differences, runs=runs)
         except MmDynError as e:
             out.message = f"the plan could not be linearised: {e}"
             break
@@ -175,8 +176,10 @@ def lbfgs(
             out.evaluations += 1
             try:
                 with np.errstate(over="ignore", invalid="ignore"):
-                    runs, _, used = planner._integrate(alpha * d, record=False, coordinates=nc, cost_limit=penalty)
-                trial = float(sum(r.cost for r in runs))
+                    trial_runs, _, used = planner._integrate(
+                        alpha * d, record=False, coordinates=nc, cost_limit=penalty
+                    )
+                trial = float(sum(r.cost for r in trial_runs))
             except MmDynError:
                 trial = math.inf
             if not math.isfinite(trial):
@@ -193,6 +196,7 @@ def lbfgs(
             out.message = "the line search found no decrease along the L-BFGS direction"
             break
         previous = (nc, g, alpha * d)
+        runs = trial_runs
         decrease = v - trial
         x, v = np.array(used, dtype=float), trial
         out.parameters, out.cost = x, v

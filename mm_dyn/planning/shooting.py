@@ -107,7 +107,7 @@ class NodeCoordinates:
         return int(self.reference.size)
 
     @classmethod
-    def linearize(cls, planner, params, step: float = 1e-5, differences: str = "central") -> NodeCoordinates:
+    def linearize(cls, planner, params, step: float = 1e-5, differences: str = "central", runs=None) -> NodeCoordinates:
         """Linearise every segment's flow (and its cost) around the plan of initial values ``params``.
 
         Args:
@@ -116,6 +116,9 @@ class NodeCoordinates:
             step: Difference step [rad/s for c, multiplier units for λ_g; m or rad for q].
             differences: ``"central"`` (default): 2(r+k) + 2(n-m) integrations of each segment
                 (the first: 2(r+k)), errors O(step²); ``"forward"``: half as many, O(step).
+            runs: The segment runs of the plan with initial values ``params`` (what
+                ``planner._integrate(params)`` returned), reused as the reference runs instead of
+                integrating each segment once more; ``None``: integrate them here.
 
         Raises:
             InvalidArgumentError: an unknown ``differences``.
@@ -130,9 +133,11 @@ class NodeCoordinates:
         Qs, Qe, Bs, Es, Minv, Ns, cond = [], [], [], [], [], [], []
         cost_p, cost_q = [], []  # C_p,j and C_q,j of every segment (None: it fell back)
         total = 0.0
+        if runs is not None and len(runs) != len(planner.segment_list):
+            raise InvalidArgumentError("runs", len(runs), f"one run per segment ({len(planner.segment_list)})")
         for j, (_, s, t0, tf) in enumerate(planner.segment_list):
             pj = p[offsets[j] : offsets[j + 1]]
-            run = planner.run_segment(j, q, pj[: s.r], pj[s.r :])
+            run = planner.run_segment(j, q, pj[: s.r], pj[s.r :]) if runs is None else runs[j]
             total += run.cost
             qe = run.q_final
             B = path_null_basis(s, t0, q)
