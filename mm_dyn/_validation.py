@@ -2,15 +2,20 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
 from .exceptions import InvalidArgumentError, NonFiniteError, ShapeError
 
 
-def as_vector(name: str, value: object, size: int, labels: Sequence[str] = (), hint: str = "") -> np.ndarray:
+def as_vector(
+    name: str, value: object, size: int, labels: Sequence[str] = (), hint: str | Callable[[], str] = ""
+) -> np.ndarray:
     """Return ``value`` as a finite float vector of length ``size``.
+
+    ``hint`` (the shape error's advice) may be a callable, called only when the shape is wrong:
+    the robot's checks pass one, so that the hot paths do not build the string per call.
 
     Raises:
         ShapeError: if ``value`` is not one-dimensional of length ``size``.
@@ -23,7 +28,7 @@ def as_vector(name: str, value: object, size: int, labels: Sequence[str] = (), h
     except (TypeError, ValueError) as exc:
         raise ShapeError(name, (size,), (), f"not a numeric array: {exc}") from exc
     if arr.shape != (size,):
-        raise ShapeError(name, (size,), arr.shape, hint)
+        raise ShapeError(name, (size,), arr.shape, hint() if callable(hint) else hint)
     if not np.isfinite(arr).all():
         bad = np.flatnonzero(~np.isfinite(arr))
         raise NonFiniteError(name, bad, [labels[i] for i in bad] if len(labels) == size else ())

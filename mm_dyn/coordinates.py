@@ -72,7 +72,11 @@ class CoordinatesMixin:
 
     def _check_q(self, q) -> np.ndarray:
         return as_vector(
-            "q", q, self.n, self.coordinate_names, "minimal coordinates: " + ", ".join(self.coordinate_names[:8])
+            "q",
+            q,
+            self.n,
+            self.coordinate_names,
+            lambda: "minimal coordinates: " + ", ".join(self.coordinate_names[:8]),
         )
 
     def _check_qdot(self, qdot, name: str = "qdot") -> np.ndarray:
@@ -84,11 +88,11 @@ class CoordinatesMixin:
             v,
             self.nv,
             self.reduced_velocity_names,
-            "reduced velocity: " + ", ".join(self.reduced_velocity_names[:8]),
+            lambda: "reduced velocity: " + ", ".join(self.reduced_velocity_names[:8]),
         )
 
     def _check_tau(self, tau) -> np.ndarray:
-        return as_vector("tau", tau, self.nu, self.input_names, "inputs: " + ", ".join(self.input_names[:8]))
+        return as_vector("tau", tau, self.nu, self.input_names, lambda: "inputs: " + ", ".join(self.input_names[:8]))
 
     def _check_variant(self, model: str) -> str:
         if model not in MODEL_VARIANTS:
