@@ -232,7 +232,7 @@ class OutputMap:
         """y, y', H and Ḣq' at (q, q')."""
         robot = self.robot
         n = robot.n
-        qp = robot._to_pin(robot._check_q(q))
+        qp = robot.to_pinocchio(q)
         if self._need_world:
             m, d = self._world, self._world_data
             pin.computeJointJacobians(m, d, qp)

@@ -14,6 +14,7 @@ import numpy as np
 import pinocchio as pin
 
 from ._validation import as_positive, as_vector
+from .body_frame_derivatives import BodyFrameDerivativesMixin
 from .constraints import BASE, MimicJoint, PlatformConstraint, ResolvedCaster, ResolvedWheel
 from .coordinates import CoordinatesMixin
 from .derivatives import DerivativesMixin
@@ -32,7 +33,7 @@ from .urdf_model import BASE_JOINT_NAMES, PLATFORM_FRAME, MimicSpec, find_frame
 from .wheel_geometry import resolve_wheels
 
 
-class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin, DerivativesMixin):
+class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin, DerivativesMixin, BodyFrameDerivativesMixin):
     """A mobile manipulator: Pinocchio model, minimal coordinates, constraints, dynamics.
 
     Build one with :func:`load` or :func:`compose`.
@@ -117,7 +118,9 @@ class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin, Deriva
         The fast path of the full dynamics and the ``"decoupled"`` variant use
         copies of the model built at load time (a platform-frame base, a platform
         without its arm). After changing ``robot.model`` (inertias, gravity,
-        armature, damping), call ``robot.refresh()`` so that every call sees the change.
+        armature), call ``robot.refresh()`` so that every call sees the change. The
+        viscous damping is the robot's own, set with ``robot.damping = ...`` (no refresh
+        needed); ``robot.model.damping`` is read once, when the robot is loaded.
         """
         damping = self._damping.copy()
         self.data = self.model.createData()

@@ -28,9 +28,33 @@ def test_forward_derivatives_match_central_differences(name):
     assert worst < 1e-6, worst
 
 
+def test_massless_wheels_take_the_reduced_form():
+    """Wheels without mass or inertia: the body model's M_b is singular (its KKT solve gives NaN), K is not.
+
+    forward_dynamics falls back to the reduced form there; so must its derivatives, which are
+    compared with central differences of it. An infinite heading is named, not a math domain error.
+    """
+    import pinocchio as pin  # noqa: PLC0415
+
+    robot = mm_dyn.load("planar_2dof")
+    for w in robot.wheel_names:
+        robot.model.inertias[robot.model.getJointId(w)] = pin.Inertia.Zero()
+    robot.refresh()
+    rng = np.random.default_rng(2)
+    q, v, tau = random_state(robot, rng)
+    d = robot.forward_dynamics_derivatives(q, v, tau)
+    np.testing.assert_array_equal(d.vdot, robot.forward_dynamics(q, v, tau))
+    fd = _central(lambda x: robot.forward_dynamics(x, v, tau), q, 1e-6)
+    assert _rel(d.dvdot_dq, fd) < 1e-6
+    assert _rel(d.dvdot_dv, _central(lambda x: robot.forward_dynamics(q, x, tau), v, 1e-6)) < 1e-6
+    q[2] = np.inf
+    with pytest.raises(mm_dyn.NonFiniteError, match="platform_yaw"):
+        robot.forward_dynamics_derivatives(q, v, tau)
+
+
 @pytest.mark.parametrize("name", ["planar_2dof", "omni_3dof", "mecanum_5dof"])
 def test_forward_derivatives_with_joint_damping(name):
-    """The same bound with viscous damping on every joint (the bundled URDFs have none).
+    """The same bound with viscous damping on every joint (planar_2dof's URDF has none, the others' less).
 
     planar_2dof takes the KKT-inverse path, omni_3dof and mecanum_5dof the folded tree:
     each adds the damping's D Ñ to ∂ID/∂ν its own way.

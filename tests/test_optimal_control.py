@@ -237,7 +237,7 @@ def test_mpc_sampling_faster_than_the_nodes_respects_torque_bounds():
     assert np.linalg.norm(traj.ee_position[-1] - goal) < 1e-3
     with pytest.raises(mm_dyn.InvalidArgumentError, match="period"):
         MPCController(robot, [TorqueRegularization()], horizon=1.0, nodes=50, period=0.04)
-    for bad in (-1e-4, float("nan"), float("inf"), "1e-4"):
+    for bad in (-1e-4, float("nan"), float("inf"), "1e-4", True):
         with pytest.raises(mm_dyn.InvalidArgumentError, match="regularization"):
             MPCController(robot, [TorqueRegularization()], horizon=1.0, nodes=50, regularization=bad)
 

@@ -380,8 +380,18 @@ def test_linearization_reuses_the_runs_of_the_plan_it_is_given(rng):
     planner = _stiff_planner(make_robot("planar_2dof"), segments=(2, 2))
     pbar = 0.05 * rng.normal(size=planner.n_parameters)
     runs, _, used = planner._integrate(pbar, record=False)
+    calls = []
+    integrate = planner.run_segment
+
+    def counted(*args, **kwargs):
+        calls.append(args[0])
+        return integrate(*args, **kwargs)
+
+    planner.run_segment = counted  # an instance attribute: this planner only
     fresh = NodeCoordinates.linearize(planner, used, differences="forward")
+    n_fresh = len(calls)
     reused = NodeCoordinates.linearize(planner, used, differences="forward", runs=runs)
+    assert n_fresh - (len(calls) - n_fresh) == len(planner.segment_list)  # one reference run per segment saved
     np.testing.assert_array_equal(reused.gradient, fresh.gradient)
     np.testing.assert_array_equal(reused.q_end, fresh.q_end)
     assert reused.reference_cost == fresh.reference_cost

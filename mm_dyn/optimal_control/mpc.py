@@ -41,8 +41,9 @@ class MPCController(Controller):
         iterations: FDDP iterations per sampling instant.
         first_iterations: FDDP iterations of the first (cold) solve.
         torque_bounds: Bound τ by the URDF effort limits.
-        regularization: Initial regularisation μ of the backward pass (Q_uu + μ I) in each
-            warm-started solve; the cold first solve keeps the optimiser's 1e-9. With one
+        regularization: Initial regularisation μ of the backward pass in each warm-started
+            solve (Crocoddyl adds μ I to Q_uu and to V_xx); the cold first solve keeps the
+            optimiser's 1e-9. With one
             iteration per period each solve takes one Gauss-Newton step and applies its first
             control. Where the costs leave directions almost free (a redundant robot tracking
             only its end effector, with a light torque cost: Q_uu ≈ w_τ dt ≈ 2e-5 there), that
@@ -81,7 +82,10 @@ class MPCController(Controller):
         disturbance=None,
     ) -> None:
         super().__init__(robot, model)
-        if not (isinstance(regularization, int | float | np.floating) and 0.0 <= regularization < math.inf):
+        real = isinstance(regularization, int | float | np.integer | np.floating) and not isinstance(
+            regularization, bool
+        )
+        if not (real and 0.0 <= regularization < math.inf):
             raise InvalidArgumentError("regularization", regularization, "a finite regularisation μ ≥ 0")
         self.regularization = float(regularization)
         if disturbance is not None and not callable(disturbance):

@@ -229,6 +229,9 @@ def transcribe(
 
     Returns:
         The :class:`TranscriptionResult`.
+
+    The solver runs with one BLAS thread (``threadpoolctl.threadpool_limits``); the limit
+    holds for the whole process while it runs, so BLAS calls of other threads are limited too.
     """
     from scipy.optimize import minimize
     from threadpoolctl import threadpool_limits
