@@ -129,12 +129,7 @@ class BodyFrameDerivativesMixin:
         c, s = math.cos(q[2]), math.sin(q[2])
         N = body.N0
         nu = N.dot(v)
-        if self._has_friction:
-            tau_b = self._neg_damping * nu
-            tau_b[self._E_slice] += tau
-        else:
-            tau_b = self._tau_b  # only its input rows are ever written: zero elsewhere
-            tau_b[self._E_slice] = tau
+        tau_b = self._body_forces(nu, tau)
         nudot = body.acceleration(q, c, s, nu, tau_b)  # the KKT solve; it also writes q_b
         model, data = body.model, body.data
         ind = body.independent

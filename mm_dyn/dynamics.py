@@ -398,14 +398,8 @@ class DynamicsMixin:
         c, s = math.cos(phi), math.sin(phi)
         if self._plain:  # v without base rates, no casters, no base inputs: _nudot inline (called per step)
             body = self._body
-            if self._has_friction:
-                nu = body.N0.dot(v)
-                tau_b = self._neg_damping * nu
-                tau_b[self._E_slice] += tau
-            else:
-                nu = body.N0.dot(v)
-                tau_b = self._tau_b  # only its input rows are ever written: zero elsewhere
-                tau_b[self._E_slice] = tau
+            nu = body.N0.dot(v)
+            tau_b = self._body_forces(nu, tau)
             return body.acceleration(q, c, s, nu, tau_b)[body.independent]
         mu, _, mudot = self._mudot(q, v, tau, c, s)
         return self._vdot_from_mudot(mu, mudot, c, s)
@@ -420,6 +414,20 @@ class DynamicsMixin:
         mu, nu, tau_b = self._body_inputs(q, v, tau, c, s)
         return mu, nu, self._body.acceleration(q, c, s, nu, tau_b)
 
+    def _body_forces(self, nu: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """τ_b = E τ - D ν, the generalised forces on the body model, shape (n,).
+
+        Without friction a work buffer whose input rows alone are ever written (zero elsewhere),
+        overwritten by the next call.
+        """
+        if self._has_friction:
+            tau_b = self._neg_damping * nu
+            tau_b[self._E_slice] += tau
+            return tau_b
+        tau_b = self._tau_b
+        tau_b[self._E_slice] = tau
+        return tau_b
+
     def _body_inputs(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, c: float, s: float):
         """(mu, nu, tau_b) of the body-frame fast path: tau_b = E tau - D nu in the platform frame."""
         if self._base_in_v:
@@ -431,12 +439,7 @@ class DynamicsMixin:
             mu = v
         body = self._body
         nu = body.velocity(q, mu)
-        if self._has_friction:
-            tau_b = self._neg_damping * nu
-            tau_b[self._E_slice] += tau
-        else:
-            tau_b = self._tau_b  # only its input rows are ever written: zero elsewhere
-            tau_b[self._E_slice] = tau
+        tau_b = self._body_forces(nu, tau)
         if self._base_inputs:
             # free planar base: (F_x, F_y) are world-frame forces; the body model works in the platform frame
             tau_b = tau_b.copy()
