@@ -57,7 +57,7 @@ for name, task in tasks.items():
 
 
 # %%
-def run(task, model, t_final=4.0, dt=2e-3):
+def run(task, model, t_final=4.0, dt=two_step.SETTINGS["dt_s"]):  # the experiment's step, 4 ms
     ctrl = TwoStepController(robot, geo.set_point, alpha=(lam**2, 2*lam), Lambda=two_step.SETTINGS["Lambda"],
                              model=model, **task.controller_kwargs)
     traj = mm_dyn.simulate(robot, ctrl, task.q0, np.zeros(robot.nv), t_final, dt)
