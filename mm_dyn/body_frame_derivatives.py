@@ -80,19 +80,6 @@ class BodyFrameDerivativesMixin:
             fx, fy = tau[0], tau[1]
             X[0, 2] -= -s * fx + c * fy
             X[1, 2] -= -c * fx - s * fy
-        elif blocks is None:
-            # -K⁻¹ Ñᵀ X: one Cholesky solve with every right-hand side, in place. The right-hand
-            # side -Ñᵀ X = [-Ñᵀ ∂ID_b/∂q_b, -Ñᵀ(∂ID_b/∂ν + D)Ñ, Ñᵀ E] is written transposed into a
-            # C-ordered buffer, whose transpose is the Fortran-ordered array LAPACK solves in place
-            # (no concatenation, no copy); its last block is constant.
-            rhs_t = np.empty((n + nv + nu_, nv))
-            dq.T.dot(body.neg_N0, out=rhs_t[:n])
-            dnuN.T.dot(body.neg_N0, out=rhs_t[n : n + nv])
-            rhs_t[n + nv :] = self._products_with_N()[3]
-            sol = rhs_t.T
-            _spd_solve_in_place(K, sol)
-            dq_, dmu, dtau = sol[:, :n], sol[:, n : n + nv], sol[:, n + nv :]
-            return self._with_base_rates(q, v, c, s, dq_, dmu, dtau, K, nudot[body.independent])
         else:
             X = np.concatenate((dq, dnuN, self._neg_E), axis=1)
         if blocks is None:
@@ -145,8 +132,8 @@ class BodyFrameDerivativesMixin:
             nudot[ind], neg_rows.dot(dq), neg_rows.dot(dnuN), rows[:, self._E_slice], body.N0T.dot(M.dot(N))
         )
 
-    def _products_with_N(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(D Ñ, Ñᵀ D Ñ, Ñᵀ E, (Ñᵀ E)ᵀ C-ordered) at β = 0, kept in ``_constant_products``.
+    def _products_with_N(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(D Ñ, Ñᵀ D Ñ, Ñᵀ E) at β = 0, kept in ``_constant_products``.
 
         Constant where Ñ is (no casters). The first two depend on the damping D, so the
         damping setter drops the cache; Ñᵀ E does not, and is recomputed with them (one
@@ -156,8 +143,7 @@ class BodyFrameDerivativesMixin:
         if products is None:
             N0 = self._body.N0
             DN = self._damping[:, None] * N0
-            NtE = -self._body.N0T.dot(self._neg_E)
-            products = self._constant_products = (DN, self._body.N0T.dot(DN), NtE, np.ascontiguousarray(NtE.T))
+            products = self._constant_products = (DN, self._body.N0T.dot(DN), -self._body.N0T.dot(self._neg_E))
         return products
 
     def _folded_derivatives(self, q, v, tau, c, s):
@@ -178,7 +164,7 @@ class BodyFrameDerivativesMixin:
         dq_[:, body.kept] = ddq_dq
         dq_[:, :2] = 0.0  # x, y: the dynamics do not depend on where the platform is (as in the KKT path)
         dmu = ddq_dv.copy()
-        _, NtDN, NtE, _ = self._products_with_N()
+        _, NtDN, NtE = self._products_with_N()
         if self._has_friction:
             dmu -= Minv.dot(NtDN)
         dtau = Minv.dot(NtE)

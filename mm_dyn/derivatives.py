@@ -271,7 +271,6 @@ class DerivativesMixin:
             self._check_v(v)
             self._check_tau(tau)
             if model == "full" and self._fast_derivatives:
-                self._basis_parts()
                 out = self._fd_derivatives_reduced(q, v, tau, "full")
         return out
 

@@ -43,9 +43,8 @@ class MPCController(Controller):
         torque_bounds: Bound τ by the URDF effort limits.
         regularization: Initial regularisation μ of the backward pass in each warm-started
             solve (Crocoddyl adds μ I to Q_uu and to V_xx); the cold first solve keeps the
-            optimiser's 1e-9. With one
-            iteration per period each solve takes one Gauss-Newton step and applies its first
-            control. Where the costs leave directions almost free (a redundant robot tracking
+            optimiser's 1e-9. With one iteration per period each solve takes one Gauss-Newton
+            step and applies its first control. Where the costs leave directions almost free (a redundant robot tracking
             only its end effector, with a light torque cost: Q_uu ≈ w_τ dt ≈ 2e-5 there), that
             step overshoots and the applied torque alternates from one period to the next
             (±0.27 N·m on the joints of planar_2dof tracking the 5.3 circle with μ = 1e-9);

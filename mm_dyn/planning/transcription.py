@@ -260,33 +260,20 @@ def transcribe(
             raise InvalidArgumentError("initial", Q0.shape, f"knots of shape {(prob.N + 1, prob.n)} or a Plan")
     z0 = Q0[1:].ravel()
     v0, _ = prob.objective(z0)
-    cons = {"type": "eq", "fun": prob.constraints, "jac": prob.jacobian}
+    if method == "SLSQP":
+        constraints = [{"type": "eq", "fun": prob.constraints, "jac": prob.jacobian}]
+        options = {"maxiter": maxiter, "ftol": tol}
+    else:
+        from scipy.optimize import NonlinearConstraint
+
+        constraints = [NonlinearConstraint(prob.constraints, 0.0, 0.0, jac=prob.jacobian)]
+        options = {"maxiter": maxiter, "gtol": 1e-8, "xtol": 1e-10}
     # One BLAS thread: the solver's matrices (a few hundred rows) are too small for a thread pool
     # to pay off. With OpenBLAS's default of a thread per core, the 30-interval transcription of
     # Eq. (53) took 5 s on an idle 2-core machine against 3 s with one thread, and 14 s against
     # 3 s while another process kept the second core busy.
     with threadpool_limits(limits=1, user_api="blas"):
-        if method == "SLSQP":
-            res = minimize(
-                prob.objective,
-                z0,
-                jac=True,
-                method="SLSQP",
-                constraints=[cons],
-                options={"maxiter": maxiter, "ftol": tol},
-            )
-        else:
-            from scipy.optimize import NonlinearConstraint
-
-            nl = NonlinearConstraint(prob.constraints, 0.0, 0.0, jac=prob.jacobian)
-            res = minimize(
-                prob.objective,
-                z0,
-                jac=True,
-                method="trust-constr",
-                constraints=[nl],
-                options={"maxiter": maxiter, "gtol": 1e-8, "xtol": 1e-10},
-            )
+        res = minimize(prob.objective, z0, jac=True, method=method, constraints=constraints, options=options)
     z = res.x
     c = prob.constraints(z)
     n_path = sum(len(prob.systems[prob.task_of_knot[j]].rows) for j in range(1, prob.N + 1))
