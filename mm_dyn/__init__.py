@@ -20,6 +20,7 @@ from .derivatives import (
 )
 from .dynamics import MODEL_VARIANTS, PartitionedDynamics, ReducedDynamics
 from .exceptions import (
+    CostLimitError,
     ExperimentError,
     FrameNotFoundError,
     InvalidArgumentError,
@@ -45,6 +46,7 @@ __version__ = "0.1.0"
 __all__ = [
     "MODEL_VARIANTS",
     "Caster",
+    "CostLimitError",
     "DerivativesNotAvailableError",
     "DifferentialDrive",
     "ExperimentError",

@@ -189,6 +189,19 @@ class SimulationError(MmDynError):
         super().__init__(f"simulation stopped at t = {time:.6g} s: {reason}")
 
 
+class CostLimitError(SimulationError):
+    """A plan evaluation stopped once its running cost passed the limit it was given.
+
+    Attributes:
+        time: The time [s] at which it stopped.
+        limit: The limit the running cost passed.
+    """
+
+    def __init__(self, time: float, limit: float) -> None:
+        self.limit = float(limit)
+        super().__init__(time, f"the cost exceeded {limit:.6g}")
+
+
 class ExperimentError(MmDynError):
     """One or more experiments of ``mm-dyn reproduce all`` failed.
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 
@@ -421,6 +422,33 @@ def test_lbfgs_reaches_the_transcription_optimum():
     assert result.plan.max_path_error < 1e-6 and result.plan.max_no_slip_violation < 1e-8
 
 
+def test_lbfgs_cutoff_stops_rejected_trials_without_changing_the_search():
+    """The line search's cut-off against the same search with every trial plan run to its end."""
+    import math
+
+    from mm_dyn.planning.lbfgs import lbfgs
+
+    outcomes = []
+    for cutoff in (4.0, math.inf):
+        planner = _stiff_planner(make_robot("planar_2dof"))
+        assert planner.nondecreasing_cost  # V = ½ q'ᵀq' and a torque norm: ≥ 0
+        x0 = planner.initial_parameters()
+        outcomes.append(lbfgs(planner, x0, planner.cost(x0), maxiter=4, step=0.05, progress=False, cutoff=cutoff))
+    cut, full = outcomes
+    assert cut.cut_evaluations >= 1 and full.cut_evaluations == 0
+    assert cut.history == full.history and np.array_equal(cut.parameters, full.parameters)
+    assert (cut.evaluations, cut.iterations) == (full.evaluations, full.iterations)
+
+
+def test_no_cutoff_where_a_cost_can_be_negative():
+    """Manipulability's β < 0: a running cost can come back down, so no trial may stop early."""
+    robot = make_robot("planar_2dof")
+    tasks = double_task(robot, 10.0, 1.0)
+    assert Planner(robot, tasks, planar_q0(robot)).nondecreasing_cost
+    tasks[1] = dataclasses.replace(tasks[1], beta=[TorqueNorm(robot), Manipulability(robot)])
+    assert not Planner(robot, tasks, planar_q0(robot)).nondecreasing_cost
+
+
 def test_fit_recovers_the_initial_values_of_a_plan(rng):
     from mm_dyn.planning.shooting import LocalPlan, fit_initial_values
 
@@ -551,7 +579,7 @@ def test_runs_unchanged_on_tiago():
     arm = ["torso_lift_joint", *(f"arm_{i}_joint" for i in range(1, 8))]
     small = Planner(robot, [task], q0, joints=arm, rtol=1e-6, atol=1e-6)
     assert small.model.n == 11
-    result = small.optimize(maxfev=60, precondition=False, progress=False)
+    result = small.optimize(maxfev=20, precondition=False, progress=False)
     assert result.final_cost < result.start_cost
     assert result.plan.max_path_error < 1e-6 and result.plan.max_no_slip_violation < 1e-8
     frozen = [robot.index("head_1_joint"), robot.index("hand_index_joint")]

@@ -342,6 +342,7 @@ def run(
             "iterations": res.iterations,
             "powell_rounds": res.info.get("rounds"),
             "lbfgs_linearizations": res.info.get("linearizations"),
+            "lbfgs_cut_evaluations": res.info.get("cut_evaluations"),
             "failed_evaluations": res.failed_evaluations,
             "message": res.message,
             "search_wall_time_s": wall,

@@ -61,10 +61,13 @@ class Cost:
     Attributes:
         weight: The factor w in front of the cost.
         n: Number of kinematic coordinates it expects (``None``: any).
+        nonnegative: β(q) ≥ 0 for every q (then V ≥ 0 and a plan's running cost never
+            decreases, which lets a search stop a trial plan early; ``False`` where unknown).
     """
 
     weight: float = 1.0
     n: int | None = None
+    nonnegative: bool = False
 
     def value(self, q: np.ndarray) -> float:
         """β(q_k) (units of the cost)."""
@@ -126,6 +129,8 @@ class TorqueNorm(Cost):
         joints: Names of the kinematic coordinates whose torque counts (default: all).
         weight: w.
     """
+
+    nonnegative = True
 
     def __init__(self, robot, force=None, *, frame: str | None = None, joints=None, weight: float = 1.0) -> None:
         self.robot = robot
@@ -283,6 +288,8 @@ class ObstacleDistance(Cost):
         weight: w [1/m²].
     """
 
+    nonnegative = True
+
     def __init__(
         self,
         robot,
@@ -361,6 +368,8 @@ class JointLimitDistance(Cost):
         joints: Names of the coordinates (default: all with finite limits).
         weight: w.
     """
+
+    nonnegative = True
 
     def __init__(self, robot, *, joints=None, weight: float = 1.0) -> None:
         kin = np.asarray(robot.kinematic_indices, dtype=int)
@@ -442,6 +451,7 @@ class SumCost(Cost):
             if not isinstance(c, Cost):
                 raise InvalidArgumentError("beta", c, "Cost instances (TorqueNorm, Manipulability, ...)")
         self.weight = 1.0
+        self.nonnegative = all(c.nonnegative for c in self.costs)
 
     def value(self, q: np.ndarray) -> float:
         return float(sum(c.value(q) for c in self.costs))

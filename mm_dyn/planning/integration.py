@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..exceptions import SimulationError, SingularConfigurationError
+from ..exceptions import CostLimitError, SimulationError, SingularConfigurationError
 from .esmv import Geometry, Stage, TaskSystem, orthonormal_columns
 
 
@@ -250,13 +250,13 @@ def integrate_task_adaptive(
         rtol, atol: Error tolerances (relative; absolute in [m], [rad], [m/s], cost).
         max_step: Largest step [s].
         t0, tf, record, wheels0, euler_lagrange: As :func:`integrate_task`.
-        cost_limit: Stop with :class:`~mm_dyn.exceptions.SimulationError` once
+        cost_limit: Stop with :class:`~mm_dyn.exceptions.CostLimitError` (a SimulationError) once
             ∫μV dt exceeds it (a search does not need the rest of a hopeless plan).
         max_steps: Most accepted plus rejected steps.
 
     Raises:
         SingularConfigurationError: J_e lost rank on the way.
-        SimulationError: divergence, too many steps, or ``cost_limit`` exceeded.
+        SimulationError: divergence or too many steps; CostLimitError: ``cost_limit`` exceeded.
     """
     task = system.task
     t = task.t0 if t0 is None else float(t0)
@@ -329,7 +329,7 @@ def integrate_task_adaptive(
         if not np.isfinite(y).all() or np.abs(sj.qdot).max() > SPEED_LIMIT:
             raise SimulationError(t, "the planned motion diverged (NaN, inf or runaway speed)")
         if y[i_v] > cost_limit:
-            raise SimulationError(t, f"the cost exceeded {cost_limit:.6g}")
+            raise CostLimitError(t, cost_limit)
         h_next = h * min(5.0, max(0.2, 0.9 * max(err, 1e-10) ** (-0.2)))
         h = min(h_next, max_step)
         # re-anchor the self-motion basis when N(q) P has drifted from P; the last (FSAL) stage

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..exceptions import MmDynError
+from ..exceptions import CostLimitError, MmDynError
 from ..progress import Progress
 
 #: Armijo's sufficient-decrease constant of the line search.
@@ -38,6 +38,11 @@ ARMIJO = 1e-4
 
 #: Most plan evaluations of one line search.
 LINE_SEARCH_TRIALS = 10
+
+#: A trial plan stops once its running cost passes V_o + CUTOFF |slope| alpha. Past that value
+#: the quadratic interpolation gives less than 0.1 alpha, so the next trial is 0.1 alpha whatever
+#: the rest of the plan costs: the cut-off saves integration without changing the search.
+CUTOFF = 4.0
 
 
 @dataclass
@@ -51,6 +56,8 @@ class LBFGSOutcome:
         gradient_norms: |∇_w V_o| at the start of each iteration.
         evaluations: Plans evaluated by the line searches.
         failed_evaluations: Of those, plans that met a singular configuration or diverged.
+        cut_evaluations: Of those, plans stopped at the line search's cut-off (:data:`CUTOFF`):
+            rejected before their end.
         linearizations: Node linearisations (one per iteration; each costs 2(r+k) + 2(n-m)
             integrations of every segment with central differences, half with forward ones).
         iterations: Iterations that lowered V_o.
@@ -65,6 +72,7 @@ class LBFGSOutcome:
     gradient_norms: list[float] = field(default_factory=list)
     evaluations: int = 0
     failed_evaluations: int = 0
+    cut_evaluations: int = 0
     linearizations: int = 0
     iterations: int = 0
     success: bool = False
@@ -110,6 +118,7 @@ def lbfgs(
     step: float = 0.05,
     differences: str = "forward",
     penalty: float = math.inf,
+    cutoff: float = CUTOFF,
     progress: bool | None = None,
     callback: Callable[[np.ndarray, float], None] | None = None,
 ) -> LBFGSOutcome:
@@ -125,6 +134,10 @@ def lbfgs(
             and of any step taken while no curvature pair is kept.
         differences: ``"forward"`` or ``"central"`` differences of the linearisation.
         penalty: Running cost at which a plan evaluation gives up (it counts as failed).
+        cutoff: A trial plan of the line search stops once its running cost passes
+            V_o + cutoff |slope| alpha (default :data:`CUTOFF`, where stopping changes nothing;
+            ``math.inf``: every trial runs to its end). Used only where every task's β is known
+            to be ≥ 0 (:attr:`~mm_dyn.planning.Planner.nondecreasing_cost`).
         progress: ``None`` or ``True``: report each iteration (:class:`mm_dyn.progress.Progress`);
             ``False``: silent.
         callback: Called after each iteration with (initial values of the current plan, V_o).
@@ -135,6 +148,8 @@ def lbfgs(
     """
     from .shooting import NodeCoordinates  # noqa: PLC0415 - shooting imports the planner
 
+    if not planner.nondecreasing_cost:  # a β < 0 somewhere (Manipulability): a running cost may come back down
+        cutoff = math.inf
     x, v = np.array(x0, dtype=float), float(cost0)
     out = LBFGSOutcome(parameters=x, cost=v, history=[v])
     bar = Progress("L-BFGS search", unit="iteration", enabled=progress)
@@ -174,16 +189,25 @@ def lbfgs(
         alpha, found = 1.0, False
         for _ in range(LINE_SEARCH_TRIALS):
             out.evaluations += 1
+            # V_o is a running integral of μV ≥ 0, so a trial is known to be rejected (and the next
+            # alpha to be 0.1 alpha, the interpolation's lower clamp) once its running cost passes
+            # v + cutoff |slope| alpha: it stops there instead of integrating the rest of the plan
+            limit = v - cutoff * slope * alpha
             try:
                 with np.errstate(over="ignore", invalid="ignore"):
                     trial_runs, _, used = planner._integrate(
-                        alpha * d, record=False, coordinates=nc, cost_limit=penalty
+                        alpha * d, record=False, coordinates=nc, cost_limit=min(penalty, limit)
                     )
                 trial = float(sum(r.cost for r in trial_runs))
+            except CostLimitError:
+                trial, cut = math.inf, limit <= penalty
             except MmDynError:
-                trial = math.inf
+                trial, cut = math.inf, False
             if not math.isfinite(trial):
-                out.failed_evaluations += 1
+                if cut:
+                    out.cut_evaluations += 1
+                else:
+                    out.failed_evaluations += 1
                 alpha *= 0.1
                 continue
             if trial <= v + ARMIJO * alpha * slope:

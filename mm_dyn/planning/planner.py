@@ -269,6 +269,11 @@ class Planner(PowellSearch):
             max_step=self.max_step,
         )
 
+    @property
+    def nondecreasing_cost(self) -> bool:
+        """Every task's β is known to be ≥ 0, so V ≥ 0 (Σ ⪰ 0, μ > 0) and a plan's running cost never decreases."""
+        return all(t._beta.nonnegative for t in self.tasks)
+
     # -- parameters ----------------------------------------------------------------------------
     def initial_parameters(self) -> np.ndarray:
         """Zero self-motion and multipliers: the initial solution, shape (n_parameters,)."""

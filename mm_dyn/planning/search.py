@@ -165,6 +165,7 @@ class PowellSearch:
             )
             info.update(
                 linearizations=out.linearizations,
+                cut_evaluations=out.cut_evaluations,
                 differences=differences,
                 memory=int(memory),
                 gradient_norms=out.gradient_norms,
