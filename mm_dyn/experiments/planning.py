@@ -56,7 +56,7 @@ SETTINGS: dict = {
     # The cost is not convex at that start, so it begins with steepest-descent steps of 0.05; it
     # stops once an iteration lowers V_o by less than 1e-5 (Powell there, 30 evaluations per
     # re-linearised round until a round gained less than 0.1 %, ended +0.51 % above the
-    # transcription optimum after 16 rounds and 496 evaluations: 108 s where L-BFGS took 82 s in one
+    # transcription optimum after 16 rounds and 496 evaluations: 105 s where L-BFGS took 37 s in one
     # run of benchmarks/bench_planning.py --generic)
     "generic_start": {
         "start": "gradient-projection",

@@ -13,8 +13,8 @@ variables are displacements in an orthonormal basis E_j of null(J) at the segmen
 so the pairs are carried into the new coordinates by the block rotation
 R = diag(E_j,newᵀ E_j,old) (the end configurations move little between iterations).
 Along the direction a backtracking line search (Armijo's condition, quadratic
-interpolation) evaluates exact plans: every plan the search visits keeps the path and
-the no-slip constraint, as Powell's do.
+interpolation, a first trial of min(1, 2 α_prev)) evaluates exact plans: every plan the
+search visits keeps the path and the no-slip constraint, as Powell's do.
 
 On the double task of Eq. (53) the cost is not convex where the search starts (the
 node-coordinate Hessian at the gradient-projection start has eigenvalues from -37 to
@@ -38,6 +38,12 @@ ARMIJO = 1e-4
 
 #: Most plan evaluations of one line search.
 LINE_SEARCH_TRIALS = 10
+
+#: Each line search starts at alpha = min(1, STEP_GROWTH alpha_prev), alpha_prev the step the last
+#: one accepted. On the Eq. (53) double task the unit L-BFGS step overshoots early on (the node
+#: coordinates are a first-order map, and the plans diverge a little way out), and a first trial of
+#: 1 was rejected in most iterations before 0.1 was accepted.
+STEP_GROWTH = 2.0
 
 #: A trial plan stops once its running cost passes V_o + CUTOFF |slope| alpha. Past that value
 #: the quadratic interpolation gives less than 0.1 alpha, so the next trial is 0.1 alpha whatever
@@ -156,6 +162,7 @@ def lbfgs(
     bar.update(0, V_o=v)
     pairs: list[tuple[np.ndarray, np.ndarray]] = []
     previous = None  # (coordinates, gradient, step taken) of the last iteration
+    last_alpha = 1.0  # the step the last line search accepted
     runs = None  # the segment runs of the accepted plan: the next linearisation's reference runs
     for _ in range(max(1, int(maxiter))):
         try:
@@ -186,7 +193,7 @@ def lbfgs(
             pairs = []
             d = -step * g / gnorm
             slope = float(g @ d)
-        alpha, found = 1.0, False
+        alpha, found = min(1.0, STEP_GROWTH * last_alpha), False
         for _ in range(LINE_SEARCH_TRIALS):
             out.evaluations += 1
             # V_o is a running integral of μV ≥ 0, so a trial is known to be rejected (and the next
@@ -220,6 +227,7 @@ def lbfgs(
             out.message = "the line search found no decrease along the L-BFGS direction"
             break
         previous = (nc, g, alpha * d)
+        last_alpha = alpha
         runs = trial_runs
         decrease = v - trial
         x, v = np.array(used, dtype=float), trial
@@ -238,4 +246,4 @@ def lbfgs(
     return out
 
 
-__all__ = ["ARMIJO", "LINE_SEARCH_TRIALS", "LBFGSOutcome", "lbfgs"]
+__all__ = ["ARMIJO", "CUTOFF", "LINE_SEARCH_TRIALS", "STEP_GROWTH", "LBFGSOutcome", "lbfgs"]
