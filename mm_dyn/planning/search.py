@@ -99,7 +99,8 @@ class PowellSearch:
             hessian_step: Step of the finite-difference Hessian.
             penalty: Cost returned for initial values whose plan meets a singular
                 configuration or diverges, and the running cost at which a plan
-                evaluation gives up (default: 10·V_o of the initial solution + 1).
+                evaluation gives up (default: 2·V_o + 1, V_o the lower of the starting plan's
+                and the initial solution's).
             progress: ``None`` or ``True`` (default): report progress (a tqdm bar on a terminal, a
                 line every few seconds otherwise, :class:`mm_dyn.progress.Progress`); ``False``: silent.
             callback: Called after each Powell iteration with (initial values of the best plan, V_o).
@@ -144,7 +145,10 @@ class PowellSearch:
             v_start = math.inf
         v_init = min(v_start, initial_plan.total_cost)
         if penalty is None:
-            penalty = 10.0 * abs(initial_plan.total_cost) + 1.0
+            # twice the better of the two starting plans: a plan costing more is of no use to the
+            # search, and it stops there instead of integrating the rest (a diverging plan can
+            # cost ten plans' integration before its running cost passes a higher bound)
+            penalty = 2.0 * abs(v_init) + 1.0
         if method == "l-bfgs":
             if not math.isfinite(v_start):
                 raise SimulationError(
