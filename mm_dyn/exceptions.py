@@ -194,12 +194,14 @@ class CostLimitError(SimulationError):
 
     Attributes:
         time: The time [s] at which it stopped.
-        limit: The limit the running cost passed.
+        limit: The limit the running cost passed (of the whole plan, from a planner's call).
+        cost: The running cost when it stopped (> ``limit``).
     """
 
-    def __init__(self, time: float, limit: float) -> None:
+    def __init__(self, time: float, limit: float, cost: float) -> None:
         self.limit = float(limit)
-        super().__init__(time, f"the cost exceeded {limit:.6g}")
+        self.cost = float(cost)
+        super().__init__(time, f"the running cost {cost:.6g} exceeded the limit {limit:.6g}")
 
 
 class ExperimentError(MmDynError):

@@ -126,6 +126,13 @@ def test_callable_cost_with_and_without_gradient(rng):
     assert np.allclose(with_grad.gradient(q), 2 * grad(q))
     assert np.allclose(without.gradient(q), 2 * grad(q), atol=1e-7)
     assert with_grad.value(q) == pytest.approx(2 * fun(q))
+    # a user's cost is not known to be ≥ 0 unless the user says so (it decides the L-BFGS cut-off)
+    robot = make_robot("planar_2dof")
+    tasks = double_task(robot, 10.0, 1.0)
+    for nonnegative in (False, True):
+        square = CallableCost(lambda q: float(q @ q), nonnegative=nonnegative)
+        tasks[1] = dataclasses.replace(tasks[1], beta=[TorqueNorm(robot), square])
+        assert Planner(robot, tasks, planar_q0(robot)).nondecreasing_cost is nonnegative
 
 
 # -- the planning model and the ESMV equations --------------------------------------------------------
@@ -440,13 +447,92 @@ def test_lbfgs_cutoff_stops_rejected_trials_without_changing_the_search():
     assert (cut.evaluations, cut.iterations) == (full.evaluations, full.iterations)
 
 
-def test_no_cutoff_where_a_cost_can_be_negative():
+def test_no_cutoff_where_a_cost_can_be_negative(monkeypatch):
     """Manipulability's β < 0: a running cost can come back down, so no trial may stop early."""
+    import math
+
+    from mm_dyn.planning.lbfgs import lbfgs
+
     robot = make_robot("planar_2dof")
     tasks = double_task(robot, 10.0, 1.0)
     assert Planner(robot, tasks, planar_q0(robot)).nondecreasing_cost
     tasks[1] = dataclasses.replace(tasks[1], beta=[TorqueNorm(robot), Manipulability(robot)])
-    assert not Planner(robot, tasks, planar_q0(robot)).nondecreasing_cost
+    planner = Planner(robot, tasks, planar_q0(robot), segments=(1, 2), rtol=1e-8, atol=1e-8)
+    assert not planner.nondecreasing_cost
+    limits = []
+    integrate = planner._integrate
+
+    def recording(*args, cost_limit=math.inf, **kwargs):
+        limits.append(cost_limit)
+        return integrate(*args, cost_limit=cost_limit, **kwargs)
+
+    monkeypatch.setattr(planner, "_integrate", recording)
+    x0 = planner.initial_parameters()
+    out = lbfgs(planner, x0, planner.cost(x0), maxiter=1, step=0.05, progress=False)
+    assert out.evaluations >= 1 and len(limits) >= out.evaluations
+    assert all(limit == math.inf for limit in limits), limits  # with the guard gone: v + 4 |slope| alpha
+
+
+def test_lbfgs_ends_on_ftol_only_from_a_unit_first_step():
+    """A small decrease after a first trial capped at 2 alpha_prev < 1 is the cap's: the search goes on."""
+    from mm_dyn.planning.lbfgs import STEP_GROWTH, lbfgs
+
+    robot = make_robot("planar_2dof")
+    planner = Planner(robot, double_task(robot, 3.0, 1.0), planar_q0(robot), rtol=1e-7, atol=1e-7, max_step=0.25)
+    x0 = planner.initial_parameters()
+    ftol = 1e-2
+    out = lbfgs(planner, x0, planner.cost(x0), maxiter=30, step=0.05, ftol=ftol, progress=False)
+    assert out.success, out.message
+    h = out.history
+    small = [h[i] - h[i + 1] < ftol * abs(h[i + 1]) for i in range(out.iterations)]
+    first = [1.0]  # each line search's first trial, from the rule
+    for i in range(1, out.iterations):
+        first.append(1.0 if small[i - 1] else min(1.0, STEP_GROWTH * out.steps[i - 1]))
+    assert small[-1] and first[-1] == 1.0
+    capped = [i for i in range(out.iterations - 1) if small[i]]
+    assert capped and all(first[i] < 1.0 for i in capped)  # those went on, to a lower V_o
+    assert out.cost < h[capped[0] + 1]
+
+
+def test_lbfgs_rejects_a_cutoff_that_would_change_the_search():
+    from mm_dyn.planning.lbfgs import CUTOFF, lbfgs
+
+    planner = _stiff_planner(make_robot("planar_2dof"))
+    x0 = planner.initial_parameters()
+    for bad in (CUTOFF / 2, -1.0, float("nan")):
+        with pytest.raises(mm_dyn.InvalidArgumentError, match="cutoff"):
+            lbfgs(planner, x0, 1.0, cutoff=bad, progress=False)
+
+
+def test_cost_limit_error_names_the_plans_limit_and_cost():
+    """A limit passed in a later segment: the error carries the plan's limit, not the segment's share."""
+    planner = _stiff_planner(make_robot("planar_2dof"))
+    assert len(planner.segment_list) == 3
+    x0 = planner.initial_parameters()
+    runs, _, _ = planner._integrate(x0, record=False)
+    costs = [run.cost for run in runs]
+    limit = costs[0] + costs[1] + 0.5 * costs[2]  # passed inside the last segment
+    with pytest.raises(mm_dyn.CostLimitError) as info:
+        planner.cost(x0 + 1e-9, limit=limit)  # a new plan: no segment comes from the cache
+    err = info.value
+    assert err.limit == limit
+    assert limit < err.cost <= sum(costs) * (1 + 1e-6)
+    assert planner.segment_list[2][2] <= err.time <= planner.tasks[-1].tf
+    assert f"{limit:.6g}" in str(err)
+
+
+def test_default_penalty_stays_above_a_costly_starting_plan():
+    """A user's x0 dearer than twice the initial solution: failed plans must not look like progress."""
+    robot = make_robot("planar_2dof")
+    planner = Planner(robot, double_task(robot, 3.0, 1.0), planar_q0(robot), rtol=1e-7, atol=1e-7, max_step=0.25)
+    initial = planner.cost()
+    x0 = np.full(planner.n_parameters, -2.0)
+    start = planner.cost(x0)
+    assert start > 2 * initial + 1  # the case the default must cover
+    result = planner.optimize(x0=x0, method="l-bfgs", maxiter=1, progress=False)
+    assert result.start_cost == pytest.approx(start)
+    assert result.info["penalty"] > start
+    assert result.final_cost <= start
 
 
 def test_fit_recovers_the_initial_values_of_a_plan(rng):

@@ -409,6 +409,9 @@ class CallableCost(Cost):
         gradient: q_k -> ∇fun ∈ R^{n_k}; ``None`` uses central differences with ``step``.
         weight: w.
         step: Finite-difference step [rad or m].
+        nonnegative: Whether fun(q) ≥ 0 for every q (then the L-BFGS line search may stop a
+            rejected trial plan early, :data:`~mm_dyn.planning.lbfgs.CUTOFF`); a wrong ``True``
+            changes the search.
     """
 
     def __init__(
@@ -418,6 +421,7 @@ class CallableCost(Cost):
         *,
         weight: float = 1.0,
         step: float = 1e-6,
+        nonnegative: bool = False,
     ) -> None:
         if not callable(fun):
             raise InvalidArgumentError("fun", fun, "a callable q_k -> float")
@@ -427,6 +431,7 @@ class CallableCost(Cost):
         self.grad = gradient
         self.weight = _weight(weight)
         self.step = float(step)
+        self.nonnegative = bool(nonnegative)
 
     def value(self, q: np.ndarray) -> float:
         val = float(self.fun(np.asarray(q, dtype=float)))

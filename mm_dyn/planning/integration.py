@@ -329,7 +329,7 @@ def integrate_task_adaptive(
         if not np.isfinite(y).all() or np.abs(sj.qdot).max() > SPEED_LIMIT:
             raise SimulationError(t, "the planned motion diverged (NaN, inf or runaway speed)")
         if y[i_v] > cost_limit:
-            raise CostLimitError(t, cost_limit)
+            raise CostLimitError(t, cost_limit, y[i_v])
         h_next = h * min(5.0, max(0.2, 0.9 * max(err, 1e-10) ** (-0.2)))
         h = min(h_next, max_step)
         # re-anchor the self-motion basis when N(q) P has drifted from P; the last (FSAL) stage

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..exceptions import CostLimitError, MmDynError
+from ..exceptions import CostLimitError, InvalidArgumentError, MmDynError
 from ..progress import Progress
 
 #: Armijo's sufficient-decrease constant of the line search.
@@ -47,7 +47,9 @@ STEP_GROWTH = 2.0
 
 #: A trial plan stops once its running cost passes V_o + CUTOFF |slope| alpha. Past that value
 #: the quadratic interpolation gives less than 0.1 alpha, so the next trial is 0.1 alpha whatever
-#: the rest of the plan costs: the cut-off saves integration without changing the search.
+#: the rest of the plan costs: the cut-off saves integration without changing the search (up to
+#: rounding and the integrator's tolerance: a Dormand-Prince step's cost increment can be a
+#: tolerance below zero, so a cost within that of the limit may end a little under it).
 CUTOFF = 4.0
 
 
@@ -60,6 +62,8 @@ class LBFGSOutcome:
         cost: Its V_o.
         history: V_o after each iteration (the start first).
         gradient_norms: |∇_w V_o| at the start of each iteration.
+        steps: The step alpha each iteration's line search accepted (along the L-BFGS direction,
+            or along the steepest-descent step of length ``step``).
         evaluations: Plans evaluated by the line searches.
         failed_evaluations: Of those, plans that met a singular configuration or diverged.
         cut_evaluations: Of those, plans stopped at the line search's cut-off (:data:`CUTOFF`):
@@ -76,6 +80,7 @@ class LBFGSOutcome:
     cost: float
     history: list[float] = field(default_factory=list)
     gradient_norms: list[float] = field(default_factory=list)
+    steps: list[float] = field(default_factory=list)
     evaluations: int = 0
     failed_evaluations: int = 0
     cut_evaluations: int = 0
@@ -135,15 +140,18 @@ def lbfgs(
         x0: Starting initial values (n_parameters,); ``cost0`` their V_o.
         maxiter: Most iterations (each: one linearisation and a line search).
         memory: Curvature pairs kept.
-        ftol: Stop once an iteration lowers V_o by less than ``ftol`` relative.
+        ftol: Stop once an iteration whose line search began at the unit step lowers V_o by
+            less than ``ftol`` relative (after one that began below it, the next begins at 1).
         step: Length [m or rad] of the first step (steepest descent in node coordinates),
             and of any step taken while no curvature pair is kept.
         differences: ``"forward"`` or ``"central"`` differences of the linearisation.
         penalty: Running cost at which a plan evaluation gives up (it counts as failed).
         cutoff: A trial plan of the line search stops once its running cost passes
-            V_o + cutoff |slope| alpha (default :data:`CUTOFF`, where stopping changes nothing;
-            ``math.inf``: every trial runs to its end). Used only where every task's β is known
-            to be ≥ 0 (:attr:`~mm_dyn.planning.Planner.nondecreasing_cost`).
+            V_o + cutoff |slope| alpha: at least :data:`CUTOFF` (the default, where stopping
+            changes nothing; a lower value would stop trials the search might accept);
+            ``math.inf``: every trial runs to its end. Used only where every task's β is known
+            to be ≥ 0 (:attr:`~mm_dyn.planning.Planner.nondecreasing_cost`) and the plans are
+            integrated by ``"dopri5"`` (RK4 runs every plan to its end).
         progress: ``None`` or ``True``: report each iteration (:class:`mm_dyn.progress.Progress`);
             ``False``: silent.
         callback: Called after each iteration with (initial values of the current plan, V_o).
@@ -151,8 +159,16 @@ def lbfgs(
     Returns:
         The :class:`LBFGSOutcome`: the best plan's initial values and V_o, and why it stopped
         (it never raises on a plan that fails: such trials count as failed evaluations).
+
+    Raises:
+        InvalidArgumentError: ``cutoff`` below :data:`CUTOFF` (or NaN).
     """
     from .shooting import NodeCoordinates  # noqa: PLC0415 - shooting imports the planner
+
+    if not float(cutoff) >= CUTOFF:
+        raise InvalidArgumentError(
+            "cutoff", cutoff, f">= CUTOFF = {CUTOFF:g} (below it a trial the line search could accept is stopped)"
+        )
 
     if not planner.nondecreasing_cost:  # a β < 0 somewhere (Manipulability): a running cost may come back down
         cutoff = math.inf
@@ -193,13 +209,15 @@ def lbfgs(
             pairs = []
             d = -step * g / gnorm
             slope = float(g @ d)
-        alpha, found = min(1.0, STEP_GROWTH * last_alpha), False
+        first_alpha = min(1.0, STEP_GROWTH * last_alpha)
+        alpha, found = first_alpha, False
         for _ in range(LINE_SEARCH_TRIALS):
             out.evaluations += 1
             # V_o is a running integral of μV ≥ 0, so a trial is known to be rejected (and the next
             # alpha to be 0.1 alpha, the interpolation's lower clamp) once its running cost passes
             # v + cutoff |slope| alpha: it stops there instead of integrating the rest of the plan
             limit = v - cutoff * slope * alpha
+            cut = False
             try:
                 with np.errstate(over="ignore", invalid="ignore"):
                     trial_runs, _, used = planner._integrate(
@@ -228,6 +246,7 @@ def lbfgs(
             break
         previous = (nc, g, alpha * d)
         last_alpha = alpha
+        out.steps.append(alpha)
         runs = trial_runs
         decrease = v - trial
         x, v = np.array(used, dtype=float), trial
@@ -238,6 +257,11 @@ def lbfgs(
         if callback is not None:
             callback(np.array(x), v)
         if decrease < ftol * abs(v):
+            if first_alpha < 1.0:
+                # the small decrease may be the capped first trial's: the next line search starts
+                # at the unit step, and only a small decrease from there ends the search
+                last_alpha = 1.0
+                continue
             out.success, out.message = True, f"an iteration lowered V_o by less than ftol = {ftol:g} (relative)"
             break
     else:

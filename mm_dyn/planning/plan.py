@@ -140,7 +140,7 @@ class PlanningResult:
         message: SciPy's message (L-BFGS: why it stopped).
         failed_evaluations: Evaluations that hit a singular configuration or diverged (given ``penalty``).
         info: How the search started (``start``, the fit residuals of the starting arcs),
-            its ``method`` and ``coordinates``; Powell: each round's coordinates,
+            its ``method``, ``coordinates`` and ``penalty``; Powell: each round's coordinates,
             conditioning, costs and evaluations; L-BFGS: ``linearizations``,
             ``cut_evaluations`` (trial plans stopped at the line search's cut-off),
             ``gradient_norms`` (|∇_w V_o| per iteration), ``memory``, ``differences``.

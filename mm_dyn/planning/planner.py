@@ -32,7 +32,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .._validation import as_positive, as_vector
-from ..exceptions import InvalidArgumentError, ShapeError
+from ..exceptions import CostLimitError, InvalidArgumentError, ShapeError
 from ._kinematics import is_planar
 from .esmv import PlanningModel, TaskSystem, orthonormal_columns
 from .integration import TaskRun, integrate_task, integrate_task_adaptive
@@ -388,16 +388,19 @@ class Planner(PowellSearch):
         for j in range(first, len(pieces)):
             s = self.segment_list[j][1]
             x = pieces[j] if coordinates is None else coordinates.initial_values(j, pieces[j], q)
-            run = self.run_segment(
-                j,
-                q,
-                x[: s.r],
-                x[s.r :],
-                record=record,
-                wheels=wheels,
-                euler_lagrange=euler_lagrange,
-                cost_limit=cost_limit - spent,
-            )
+            try:
+                run = self.run_segment(
+                    j,
+                    q,
+                    x[: s.r],
+                    x[s.r :],
+                    record=record,
+                    wheels=wheels,
+                    euler_lagrange=euler_lagrange,
+                    cost_limit=cost_limit - spent,
+                )
+            except CostLimitError as e:  # the segment's share of the limit: report the plan's
+                raise CostLimitError(e.time, cost_limit, spent + e.cost) from e
             spent += run.cost
             runs.append(run)
             used.append(np.array(x, dtype=float))

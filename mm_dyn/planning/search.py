@@ -99,8 +99,9 @@ class PowellSearch:
             hessian_step: Step of the finite-difference Hessian.
             penalty: Cost returned for initial values whose plan meets a singular
                 configuration or diverges, and the running cost at which a plan
-                evaluation gives up (default: 2·V_o + 1, V_o the lower of the starting plan's
-                and the initial solution's).
+                evaluation gives up (default: 2|V_o| + 1, V_o the lower of the starting plan's
+                and the initial solution's; 2|V_o,start| + 1 where the starting plan costs more
+                than that).
             progress: ``None`` or ``True`` (default): report progress (a tqdm bar on a terminal, a
                 line every few seconds otherwise, :class:`mm_dyn.progress.Progress`); ``False``: silent.
             callback: Called after each Powell iteration with (initial values of the best plan, V_o).
@@ -147,8 +148,12 @@ class PowellSearch:
         if penalty is None:
             # twice the better of the two starting plans: a plan costing more is of no use to the
             # search, and it stops there instead of integrating the rest (a diverging plan can
-            # cost ten plans' integration before its running cost passes a higher bound)
+            # cost ten plans' integration before its running cost passes a higher bound); never
+            # at or below the starting plan's own V_o, where a failed plan would look like progress
             penalty = 2.0 * abs(v_init) + 1.0
+            if math.isfinite(v_start) and v_start >= penalty:
+                penalty = 2.0 * abs(v_start) + 1.0
+        info["penalty"] = float(penalty)
         if method == "l-bfgs":
             if not math.isfinite(v_start):
                 raise SimulationError(
