@@ -499,7 +499,7 @@ def test_lbfgs_rejects_a_cutoff_that_would_change_the_search():
 
     planner = _stiff_planner(make_robot("planar_2dof"))
     x0 = planner.initial_parameters()
-    for bad in (CUTOFF / 2, -1.0, float("nan")):
+    for bad in (CUTOFF / 2, -1.0, float("nan"), "4"):
         with pytest.raises(mm_dyn.InvalidArgumentError, match="cutoff"):
             lbfgs(planner, x0, 1.0, cutoff=bad, progress=False)
 

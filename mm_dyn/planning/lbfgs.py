@@ -161,11 +161,11 @@ def lbfgs(
         (it never raises on a plan that fails: such trials count as failed evaluations).
 
     Raises:
-        InvalidArgumentError: ``cutoff`` below :data:`CUTOFF` (or NaN).
+        InvalidArgumentError: ``cutoff`` not a number of at least :data:`CUTOFF` (NaN included).
     """
     from .shooting import NodeCoordinates  # noqa: PLC0415 - shooting imports the planner
 
-    if not float(cutoff) >= CUTOFF:
+    if not (isinstance(cutoff, int | float) and cutoff >= CUTOFF):
         raise InvalidArgumentError(
             "cutoff", cutoff, f">= CUTOFF = {CUTOFF:g} (below it a trial the line search could accept is stopped)"
         )
