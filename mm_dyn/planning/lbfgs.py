@@ -13,8 +13,9 @@ variables are displacements in an orthonormal basis E_j of null(J) at the segmen
 so the pairs are carried into the new coordinates by the block rotation
 R = diag(E_j,newᵀ E_j,old) (the end configurations move little between iterations).
 Along the direction a backtracking line search (Armijo's condition, quadratic
-interpolation, a first trial of min(1, 2 α_prev)) evaluates exact plans: every plan the
-search visits keeps the path and the no-slip constraint, as Powell's do.
+interpolation, a first trial of min(1, 2 α_prev), or of 1 for a steepest-descent step)
+evaluates exact plans: every plan the search visits keeps the path and the no-slip
+constraint, as Powell's do.
 
 On the double task of Eq. (53) the cost is not convex where the search starts (the
 node-coordinate Hessian at the gradient-projection start has eigenvalues from -37 to
@@ -39,10 +40,11 @@ ARMIJO = 1e-4
 #: Most plan evaluations of one line search.
 LINE_SEARCH_TRIALS = 10
 
-#: Each line search starts at alpha = min(1, STEP_GROWTH alpha_prev), alpha_prev the step the last
-#: one accepted. On the Eq. (53) double task the unit L-BFGS step overshoots early on (the node
-#: coordinates are a first-order map, and the plans diverge a little way out), and a first trial of
-#: 1 was rejected in most iterations before 0.1 was accepted.
+#: Each line search along an L-BFGS direction starts at alpha = min(1, STEP_GROWTH alpha_prev),
+#: alpha_prev the step the last one accepted (a steepest-descent step, of length ``step``, at 1).
+#: On the Eq. (53) double task the unit L-BFGS step overshoots early on (the node coordinates are a
+#: first-order map, and the plans diverge a little way out), and a first trial of 1 was rejected in
+#: most iterations before 0.1 was accepted.
 STEP_GROWTH = 2.0
 
 #: A trial plan stops once its running cost passes V_o + CUTOFF |slope| alpha. Past that value
@@ -209,7 +211,8 @@ def lbfgs(
             pairs = []
             d = -step * g / gnorm
             slope = float(g @ d)
-        first_alpha = min(1.0, STEP_GROWTH * last_alpha)
+        # a steepest-descent step (no pairs) has its own length, ``step``: tried in full first
+        first_alpha = min(1.0, STEP_GROWTH * last_alpha) if pairs else 1.0
         alpha, found = first_alpha, False
         for _ in range(LINE_SEARCH_TRIALS):
             out.evaluations += 1
