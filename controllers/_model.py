@@ -52,14 +52,15 @@ class InverseDynamics:
 
     def __init__(self, robot: MobileManipulator, model: str = "full") -> None:
         self.robot = robot
-        self.model = model
+        self.model = robot._check_variant(model)
         self._data = robot.model.createData()
 
     def __call__(self, q: np.ndarray, v: np.ndarray, vdot: np.ndarray) -> np.ndarray:
         """τ ∈ R^{nu} at checked float arrays q (n,), v and v' (nv,) [N·m, N]."""
         robot = self.robot
         if self.model != "full":
-            return robot.reduced_dynamics(q, v, self.model).inverse(vdot)
+            r = robot._reduced(q, v, self.model)  # the checked state and variant (as the constructor's)
+            return solve_inputs(r.S, r.K @ vdot - r.C)
         cons = robot.constraint
         F = cons.basis_at(q)
         qdot = F @ v

@@ -32,6 +32,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import lapack
 
 from mm_dyn.exceptions import InvalidArgumentError, NonFiniteError, ShapeError, SingularConfigurationError
 
@@ -105,9 +106,10 @@ def checked_inverse(M_star: np.ndarray, max_condition: float, what: str, hint: s
     Raises:
         SingularConfigurationError: the condition number exceeds ``max_condition``.
     """
-    try:
-        inv = np.linalg.inv(M_star)
-    except np.linalg.LinAlgError:
+    # LAPACK gesv against the identity, as np.linalg.inv computes it, without its per-call
+    # overhead (a control law calls this at every integration stage)
+    _, _, inv, info = lapack.dgesv(M_star, np.eye(M_star.shape[0]))
+    if info != 0:
         _raise_singular(what, np.inf, hint)
     cond = np.abs(M_star).sum(axis=0).max() * np.abs(inv).sum(axis=0).max()
     if not np.isfinite(cond) or cond > max_condition:

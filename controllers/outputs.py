@@ -170,6 +170,13 @@ class OutputTerms:
     drift: np.ndarray
 
 
+def _slice_if_consecutive(axes: list[int]) -> slice | list[int]:
+    """``axes`` as a slice when they are consecutive (the same entries, without a gather)."""
+    if axes and axes == list(range(axes[0], axes[0] + len(axes))):
+        return slice(axes[0], axes[0] + len(axes))
+    return axes
+
+
 class OutputMap:
     """Outputs bound to a robot: y = [h_1(q); h_2(q); ...] ∈ R^m.
 
@@ -220,7 +227,9 @@ class OutputMap:
                 rows.append(("platform", locked.getFrameId(name), ax))
             else:
                 rows.append(("joint", robot.index(o.joint), [0]))
-        self._rows = rows
+        # consecutive axes as slices: basic indexing costs a fraction of a gather, at every stage
+        self._rows = [(kind, idx, _slice_if_consecutive(ax)) for kind, idx, ax in rows]
+        self._sizes = [len(ax) for _, _, ax in rows]
         self._world, self._world_data = world, world.createData()
         self._locked = locked
         self._locked_data = None if locked is None else locked.createData()
@@ -229,10 +238,14 @@ class OutputMap:
         self._zeros_arm = np.zeros(n - 3)
 
     def evaluate(self, q: np.ndarray, qdot: np.ndarray) -> OutputTerms:
-        """y, y', H and Ḣq' at (q, q')."""
+        """y, y', H and Ḣq' at (q, q'), each of shape (n,)."""
+        return self._evaluate(self.robot._check_q(q), self.robot._check_qdot(qdot))
+
+    def _evaluate(self, q: np.ndarray, qdot: np.ndarray) -> OutputTerms:
+        """:meth:`evaluate` at float arrays q, q' of shape (n,) the caller has checked (a control law's state)."""
         robot = self.robot
         n = robot.n
-        qp = robot.to_pinocchio(q)
+        qp = robot._to_pin(q)
         if self._need_world:
             m, d = self._world, self._world_data
             pin.computeJointJacobians(m, d, qp)
@@ -248,8 +261,7 @@ class OutputMap:
         y = np.empty(self.size)
         drift = np.zeros(self.size)
         i = 0
-        for kind, idx, ax in self._rows:
-            k = len(ax)
+        for (kind, idx, ax), k in zip(self._rows, self._sizes, strict=True):
             if kind == "joint":
                 y[i] = q[idx]
                 H[i, idx] = 1.0

@@ -46,6 +46,7 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
+from scipy.linalg import lapack
 
 from mm_dyn.exceptions import InvalidArgumentError, ShapeError, SingularConfigurationError
 
@@ -74,13 +75,18 @@ def arm_target(q, qdot, p_d, pd_d, pdd_d):
             \\ddot r = R^T(\\ddot p_d - \\ddot p_p) - 2\\dot\\varphi E R^T(\\dot p_d - \\dot p_p)
                       - \\ddot\\varphi E r - \\dot\\varphi^2 r
     """
-    c, s = math.cos(q[2]), math.sin(q[2])
-    w = float(qdot[2])
-    dx, dy = p_d[0] - q[0], p_d[1] - q[1]
+    # Python floats: scalar arithmetic on numpy elements costs several times more (same IEEE results)
+    x, y, phi = np.asarray(q, dtype=float)[:3].tolist()
+    xd, yd, w = np.asarray(qdot, dtype=float)[:3].tolist()
+    pdx, pdy = np.asarray(p_d, dtype=float).tolist()
+    vdx, vdy = np.asarray(pd_d, dtype=float).tolist()
+    adx, ady = np.asarray(pdd_d, dtype=float).tolist()
+    c, s = math.cos(phi), math.sin(phi)
+    dx, dy = pdx - x, pdy - y
     rx, ry = c * dx + s * dy, -s * dx + c * dy  # r = Rᵀ (p_d - p_p)
-    vx, vy = pd_d[0] - qdot[0], pd_d[1] - qdot[1]
+    vx, vy = vdx - xd, vdy - yd
     ux, uy = c * vx + s * vy, -s * vx + c * vy  # Rᵀ (p_d' - p_p')
-    ax, ay = c * pdd_d[0] + s * pdd_d[1], -s * pdd_d[0] + c * pdd_d[1]  # Rᵀ p_d''
+    ax, ay = c * adx + s * ady, -s * adx + c * ady  # Rᵀ p_d''
     r = np.array([rx, ry])
     rdot = np.array([ux + w * ry, uy - w * rx])  # E r = (-r_y, r_x)
     a_r = np.array([ax + 2.0 * w * uy - w * w * rx, ay - 2.0 * w * ux - w * w * ry])
@@ -202,7 +208,8 @@ class TwoStepController(Controller):
         if self.output_reference is not None:
             p, pd, pdd = self.output_reference._at(t)
             return p, pd, pdd, np.zeros((m, self.robot.n))
-        p, pd, pdd = self.ee_reference._at(t)
+        sample = self.ee_reference.evaluate(t)  # cached: RK4's two mid-step stages share a time
+        p, pd, pdd = sample.position, sample.velocity, sample.acceleration
         r, rdot, a_r, B_r = arm_target(q, qdot, p, pd, pdd)
         B = np.zeros((m, self.robot.n))
         B[2:4] = B_r
@@ -217,7 +224,7 @@ class TwoStepController(Controller):
         F = cons.basis_at(q)
         qdot = F @ v
         Fdot_v = cons.basis_dot(q, qdot) @ v
-        out = self.outputs.evaluate(q, qdot)
+        out = self.outputs._evaluate(q, qdot)
         M_star = out.H @ F
         Mdot_x3 = out.H @ Fdot_v + out.drift
         inv = checked_inverse(M_star, self.max_condition, _WHAT, _HINT)
@@ -233,7 +240,11 @@ class TwoStepController(Controller):
         y_d, yd_d, ydd_d, B_d = self.targets(t, q, qdot)
         rhs = ydd_d + B_d @ Fdot_v + a1 * (yd_d - out.ydot) + a0 * (y_d - out.y) - Mdot_x3
         # A = M* - B_d F is block-triangular with the diagonal blocks of M*: invertible with it.
-        return np.linalg.solve(M_star - B_d @ F, rhs)
+        # (LAPACK gesv, as np.linalg.solve calls it, without its per-call overhead)
+        _, _, u, info = lapack.dgesv(M_star - B_d @ F, rhs)
+        if info != 0:
+            raise SingularConfigurationError(_WHAT, math.inf, _HINT)
+        return u
 
     def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         q, v = as_state(self.robot, q, v)

@@ -19,6 +19,17 @@ from ._validation import as_positive, as_vector
 from .dynamics import MODEL_VARIANTS
 
 
+def evenly_spaced(indices: np.ndarray) -> slice | np.ndarray:
+    """``indices`` as a slice when they are evenly spaced and increasing (the same entries, no gather)."""
+    idx = np.asarray(indices, dtype=int)
+    if idx.size == 0:
+        return idx
+    step = int(idx[1] - idx[0]) if idx.size > 1 else 1
+    if step > 0 and np.array_equal(idx, idx[0] + step * np.arange(idx.size)):
+        return slice(int(idx[0]), int(idx[-1]) + 1, step)
+    return idx
+
+
 class CoordinatesMixin:
     """Coordinate methods of :class:`~mm_dyn.MobileManipulator`."""
 
@@ -28,12 +39,13 @@ class CoordinatesMixin:
         return self._to_pin(q)
 
     def _to_pin(self, q: np.ndarray) -> np.ndarray:
+        plain_q, plain_v, cont_v, cos_q, sin_q = self._pin_index
         qp = np.empty(self.model.nq)
-        qp[self._plain_q] = q[self._plain_v]
+        qp[plain_q] = q[plain_v]
         if self._has_cont:
-            a = q[self._cont_v]
-            qp[self._cont_q] = np.cos(a)
-            qp[self._cont_q + 1] = np.sin(a)
+            a = q[cont_v]
+            qp[cos_q] = np.cos(a)
+            qp[sin_q] = np.sin(a)
         return qp
 
     def from_pinocchio(self, q_pin: np.ndarray) -> np.ndarray:

@@ -182,6 +182,9 @@ class DynamicsMixin:
         self._m = self.arm_indices
         self._p_mask = np.zeros(self.n, dtype=bool)
         self._p_mask[self._p] = True
+        # the platform-platform and arm-arm blocks of an n×n matrix (model variants, per call)
+        self._pp_mask = np.logical_and.outer(self._p_mask, self._p_mask)
+        self._mm_mask = np.logical_and.outer(~self._p_mask, ~self._p_mask)
         # Platform as if it carried no arm: every body moved by an arm joint is massless.
         arm_joints = {self._joint_of_index[i] for i in self.arm_indices}
         model0 = m.copy()
@@ -304,8 +307,8 @@ class DynamicsMixin:
         else:  # decoupled
             h_p = pin.rnea(self.platform_only_model, self._data0, qp, qd_p, self._zeros_n)
             M_p = pin.crba(self.platform_only_model, self._data0, qp)
-        Mv = np.where(np.logical_and.outer(mask, mask), M_p, 0.0)
-        Mv += np.where(np.logical_and.outer(~mask, ~mask), M, 0.0)
+        Mv = np.where(self._pp_mask, M_p, 0.0)
+        Mv += np.where(self._mm_mask, M, 0.0)
         return Mv, np.where(mask, h_p, h_m) + fr
 
     def variant_terms(self, q: np.ndarray, qdot: np.ndarray, model: str = "full") -> tuple[np.ndarray, np.ndarray]:

@@ -16,7 +16,7 @@ import pinocchio as pin
 from ._validation import as_positive, as_vector
 from .body_frame_derivatives import BodyFrameDerivativesMixin
 from .constraints import BASE, MimicJoint, PlatformConstraint, ResolvedCaster, ResolvedWheel
-from .coordinates import CoordinatesMixin
+from .coordinates import CoordinatesMixin, evenly_spaced
 from .derivatives import DerivativesMixin
 from .dynamics import DynamicsMixin
 from .exceptions import (
@@ -170,6 +170,15 @@ class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin, Deriva
         self._cont_q = np.array(cont_q, dtype=int)
         self._cont_v = np.array(cont_v, dtype=int)
         self._has_cont = len(cont_q) > 0
+        # the same index sets as slices where they are evenly spaced, for _to_pin (called at every
+        # integration stage): basic indexing costs a fraction of a gather
+        self._pin_index = (
+            evenly_spaced(self._plain_q),
+            evenly_spaced(self._plain_v),
+            evenly_spaced(self._cont_v),
+            evenly_spaced(self._cont_q),
+            evenly_spaced(self._cont_q + 1),
+        )
         self.base_indices = np.array(BASE, dtype=int)
         lo = np.full(self.n, -np.inf)
         hi = np.full(self.n, np.inf)

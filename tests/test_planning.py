@@ -535,8 +535,9 @@ def test_default_penalty_stays_above_a_costly_starting_plan():
     assert result.final_cost <= start
 
 
-def test_fit_recovers_the_initial_values_of_a_plan(rng):
-    from mm_dyn.planning.shooting import LocalPlan, fit_initial_values
+def _plan_to_fit(rng):
+    """(planner, initial values, their plan, the plan as a LocalPlan of planned coordinates) on the stiff task."""
+    from mm_dyn.planning.shooting import LocalPlan
 
     robot = make_robot("planar_2dof")
     planner = _stiff_planner(robot)
@@ -545,13 +546,34 @@ def test_fit_recovers_the_initial_values_of_a_plan(rng):
     kin = np.asarray(robot.kinematic_indices)[planner.model.planned]
     keep = np.ones(len(plan.t), dtype=bool)
     keep[:-1] = np.diff(plan.t) > 0
-    fit = fit_initial_values(planner, LocalPlan(plan.t[keep], plan.q[keep][:, kin], plan.total_cost))
+    return planner, p_true, plan, LocalPlan(plan.t[keep], plan.q[keep][:, kin], plan.total_cost)
+
+
+def test_fit_recovers_the_initial_values_of_a_plan(rng):
+    from mm_dyn.planning.shooting import fit_initial_values
+
+    planner, p_true, plan, reference = _plan_to_fit(rng)
+    fit = fit_initial_values(planner, reference)
     assert fit.residuals.max() < 1e-8
     assert np.allclose(fit.params, p_true, atol=1e-5), np.abs(fit.params - p_true).max()
     assert fit.cost == pytest.approx(plan.total_cost, rel=1e-6)
     # Planner.starting_values accepts the Plan itself (full coordinates, duplicated commutation samples)
     x, info = planner.starting_values(plan)
     assert np.allclose(x, p_true, atol=1e-5) and max(info["fit_residuals"]) < 1e-8
+
+
+def test_fit_stops_at_the_first_iterate_within_its_tolerance(rng):
+    """Levenberg-Marquardt ends once a segment end is within ``tol``; to its own stop it gains nothing real."""
+    from mm_dyn.planning.shooting import fit_initial_values
+
+    planner, _, _, reference = _plan_to_fit(rng)
+    early = fit_initial_values(planner, reference, tol=1e-9)
+    full = fit_initial_values(planner, reference, tol=1e-300)  # no residual is that small: LM's own stop
+    assert early.residuals.max() <= 1e-9
+    assert early.iterations.sum() < full.iterations.sum()
+    # the iterates it skips move the initial values by no more than the fit's own accuracy
+    assert np.allclose(early.params, full.params, atol=1e-6)
+    assert early.cost == pytest.approx(full.cost, rel=1e-9)
 
 
 def test_gradient_projection_keeps_the_path_and_descends_beta():

@@ -341,6 +341,14 @@ def best_gradient_projection(planner, gains: Sequence[float] = GRADIENT_PROJECTI
     return best
 
 
+class _Fitted(Exception):  # noqa: N818 - a signal, not an error
+    """Raised by a fit's residual at an iterate within the tolerance, to end the search there."""
+
+    def __init__(self, x: np.ndarray, r: np.ndarray) -> None:
+        super().__init__()
+        self.x, self.r = x, r
+
+
 @dataclass
 class FitResult:
     """Initial values whose segment arcs pass through a reference motion's segment-end configurations.
@@ -374,7 +382,10 @@ def fit_initial_values(
         reference: A :class:`LocalPlan` (e.g. from :func:`gradient_projection`).
         max_iterations: Jacobian evaluations per segment (the budget of plan segments is
             ``max_iterations·(r+k+1)``).
-        tol: Residual [m, rad] below which a segment's starting guess is kept.
+        tol: Residual [m, rad] below which a segment's fit ends: its starting guess is kept
+            when it is that close already, and Levenberg-Marquardt stops at the first iterate
+            that is. The default, 1e-9, lies two orders of magnitude below the integrator's
+            error at the Section 5.1 tolerances (1e-7): a closer fit would chase rounding.
         step: Relative finite-difference step of the Jacobian.
     """
     from scipy.optimize import least_squares
@@ -395,23 +406,42 @@ def fit_initial_values(
         c0 = np.linalg.lstsq(Qe, v_ref - base, rcond=None)[0] if s.r else np.zeros(0)
         x = np.concatenate((c0, np.zeros(s.k)))
 
-        def residual(xx: np.ndarray, j=j, s=s, q=q, E=E, target=target) -> np.ndarray:
+        fit = {"runs": 0, "stop": False}  # segment runs so far; stop at a residual within tol
+
+        def residual(xx: np.ndarray, j=j, s=s, q=q, E=E, target=target, fit=fit) -> np.ndarray:
+            fit["runs"] += 1
             try:
                 qe = planner.run_segment(j, q, xx[: s.r], xx[s.r :]).q_final
             except MmDynError:
                 return np.full(E.shape[1], _FIT_MISS)
             r = E.T @ (qe - target)
-            return r if np.isfinite(r).all() else np.full(E.shape[1], _FIT_MISS)
+            if not np.isfinite(r).all():
+                return np.full(E.shape[1], _FIT_MISS)
+            if fit["stop"] and np.linalg.norm(r) <= tol:
+                # MINPACK's LM has no stop on the residual's size: end it from inside, with this iterate
+                raise _Fitted(xx.copy(), r)
+            return r
 
         r0 = residual(x)
         it = 0
         if np.linalg.norm(r0) > tol:
-            sol = least_squares(
-                residual, x, method="lm", diff_step=step, xtol=1e-12, ftol=1e-12, max_nfev=max_iterations * (x.size + 1)
-            )
-            it = int(sol.nfev)
-            if np.linalg.norm(sol.fun) < np.linalg.norm(r0):
-                x, r0 = sol.x, sol.fun
+            fit["stop"] = True
+            try:
+                sol = least_squares(
+                    residual,
+                    x,
+                    method="lm",
+                    diff_step=step,
+                    xtol=1e-12,
+                    ftol=1e-12,
+                    max_nfev=max_iterations * (x.size + 1),
+                )
+                x_fit, r_fit = sol.x, sol.fun
+            except _Fitted as done:
+                x_fit, r_fit = done.x, done.r
+            it = fit["runs"] - 1
+            if np.linalg.norm(r_fit) < np.linalg.norm(r0):
+                x, r0 = x_fit, r_fit
         try:
             run = planner.run_segment(j, q, x[: s.r], x[s.r :])
         except MmDynError:  # keep the start's guess when even the fit cannot integrate
