@@ -221,7 +221,7 @@ class LinearizingDecouplingController(Controller):
         """y, c*, M* and the relative degrees at (q, v) (Eq. 35-36)."""
         q, v = as_state(self.robot, q, v)
         r = self.robot.reduced_dynamics(q, v, self.model)
-        out = self.outputs.evaluate(q, r.qdot)
+        out = self.outputs._evaluate(q, r.qdot)  # q checked above, q' = F v computed
         HF = out.H @ r.F
         KiSC = np.linalg.solve(r.K, np.column_stack([r.S, r.C]))
         M_star = HF @ KiSC[:, :-1]
