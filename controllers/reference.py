@@ -108,6 +108,11 @@ class Reference(ABC):
         p, v, a = self._evaluate(np.array([t]))
         return p[0], v[0], a[0]
 
+    def _at_values(self, t: float) -> tuple[list[float], list[float], list[float]]:
+        """:meth:`_at` as three lists of floats, the form a :class:`~controllers.references.Stack` joins."""
+        p, v, a = self._at(t)
+        return p.tolist(), v.tolist(), a.tolist()
+
     def position(self, t: float | np.ndarray) -> np.ndarray:
         """r(t), shape (d,) or (N, d)."""
         return self.evaluate(t).position

@@ -207,15 +207,14 @@ class Ramp(Reference):
         return p[:, None], v[:, None], np.zeros((t.size, 1))
 
     def _at(self, t):
+        p, v, a = self._at_values(t)
+        return np.array(p), np.array(v), np.array(a)
+
+    def _at_values(self, t):
         lo = self.t0 if self.hold_before else -np.inf
         hi = np.inf if self.duration is None else self.t0 + self.duration
         tc = min(max(t, lo), hi)
-        inside = lo <= t <= hi
-        return (
-            np.array([self.start + self.rate * (tc - self.t0)]),
-            np.array([self.rate if inside else 0.0]),
-            np.zeros(1),
-        )
+        return [float(self.start + self.rate * (tc - self.t0))], [self.rate if lo <= t <= hi else 0.0], [0.0]
 
 
 class Oscillation(Reference):
@@ -327,8 +326,15 @@ class Stack(Reference):
         return np.hstack(ps), np.hstack(vs), np.hstack(as_)
 
     def _at(self, t):
-        ps, vs, as_ = zip(*(p._at(t) for p in self.parts), strict=True)
-        return np.concatenate(ps), np.concatenate(vs), np.concatenate(as_)
+        # the parts' entries as floats, joined into one array each: for the few entries of a
+        # coordinate reference, cheaper than an array per part and entry and three concatenations
+        ps, vs, as_ = [], [], []
+        for part in self.parts:
+            p, v, a = part._at_values(t)
+            ps += p
+            vs += v
+            as_ += a
+        return np.array(ps), np.array(vs), np.array(as_)
 
 
 class SmoothStart(Reference):
