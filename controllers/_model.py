@@ -59,8 +59,8 @@ class InverseDynamics:
         """τ ∈ R^{nu} at checked float arrays q (n,), v and v' (nv,) [N·m, N]."""
         robot = self.robot
         if self.model != "full":
-            r = robot._reduced(q, v, self.model)  # the checked state and variant (as the constructor's)
-            return solve_inputs(r.S, r.K @ vdot - r.C)
+            # the checked state and variant (the constructor's): ReducedDynamics.inverse without re-checks
+            return robot._reduced(q, v, self.model).inverse(vdot)
         cons = robot.constraint
         F = cons.basis_at(q)
         qdot = F @ v

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from mm_dyn._indexing import index_or_slice
 from mm_dyn.exceptions import InvalidArgumentError, ShapeError
 from mm_dyn.robot import MobileManipulator
 
@@ -170,13 +171,6 @@ class OutputTerms:
     drift: np.ndarray
 
 
-def _slice_if_consecutive(axes: list[int]) -> slice | list[int]:
-    """``axes`` as a slice when they are consecutive (the same entries, without a gather)."""
-    if axes and axes == list(range(axes[0], axes[0] + len(axes))):
-        return slice(axes[0], axes[0] + len(axes))
-    return axes
-
-
 class OutputMap:
     """Outputs bound to a robot: y = [h_1(q); h_2(q); ...] ∈ R^m.
 
@@ -227,9 +221,9 @@ class OutputMap:
                 rows.append(("platform", locked.getFrameId(name), ax))
             else:
                 rows.append(("joint", robot.index(o.joint), [0]))
-        # consecutive axes as slices: basic indexing costs a fraction of a gather, at every stage
-        self._rows = [(kind, idx, _slice_if_consecutive(ax)) for kind, idx, ax in rows]
-        self._sizes = [len(ax) for _, _, ax in rows]
+        # (kind, index, axes, their count); consecutive axes as slices: basic indexing costs a
+        # fraction of a gather, at every stage
+        self._rows = [(kind, idx, index_or_slice(ax), len(ax)) for kind, idx, ax in rows]
         self._world, self._world_data = world, world.createData()
         self._locked = locked
         self._locked_data = None if locked is None else locked.createData()
@@ -261,7 +255,7 @@ class OutputMap:
         y = np.empty(self.size)
         drift = np.zeros(self.size)
         i = 0
-        for (kind, idx, ax), k in zip(self._rows, self._sizes, strict=True):
+        for kind, idx, ax, k in self._rows:
             if kind == "joint":
                 y[i] = q[idx]
                 H[i, idx] = 1.0

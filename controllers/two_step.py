@@ -60,6 +60,12 @@ _WHAT = "the decoupling matrix M* = (∂y/∂q) F (Eq. 64a)"
 _HINT = "the arm is at a singular configuration, or the set point is on the wheel axis"
 
 
+def _sampled(reference: Reference, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(r, r', r'') at t through the reference's cache (RK4's two mid-step stages share a time); read-only."""
+    sample = reference.evaluate(t)
+    return sample.position, sample.velocity, sample.acceleration
+
+
 def arm_target(q, qdot, p_d, pd_d, pdd_d):
     """The arm's end-point target of Eq. (58), r = R^T(φ)(p_d - p_p), and its derivatives.
 
@@ -208,14 +214,13 @@ class TwoStepController(Controller):
         if self.output_reference is not None:
             p, pd, pdd = self.output_reference._at(t)
             return p, pd, pdd, np.zeros((m, self.robot.n))
-        sample = self.ee_reference.evaluate(t)  # cached: RK4's two mid-step stages share a time
-        p, pd, pdd = sample.position, sample.velocity, sample.acceleration
+        p, pd, pdd = _sampled(self.ee_reference, t)
         r, rdot, a_r, B_r = arm_target(q, qdot, p, pd, pdd)
         B = np.zeros((m, self.robot.n))
         B[2:4] = B_r
         if not self.n_extra:
             return np.concatenate([p, r]), np.concatenate([pd, rdot]), np.concatenate([pdd, a_r]), B
-        ex, exd, exdd = self.extra_reference._at(t)
+        ex, exd, exdd = _sampled(self.extra_reference, t)
         return np.concatenate([p, r, ex]), np.concatenate([pd, rdot, exd]), np.concatenate([pdd, a_r, exdd]), B
 
     def step2(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -235,7 +240,7 @@ class TwoStepController(Controller):
             return inv @ (self.Lambda * w - Mdot_x3)
         a0, a1 = self.alpha[:, 0], self.alpha[:, 1]
         if self.output_reference is not None:
-            y_d, yd_d, ydd_d = self.output_reference._at(t)
+            y_d, yd_d, ydd_d = _sampled(self.output_reference, t)
             return inv @ (ydd_d + a1 * (yd_d - out.ydot) + a0 * (y_d - out.y) - Mdot_x3)
         y_d, yd_d, ydd_d, B_d = self.targets(t, q, qdot)
         rhs = ydd_d + B_d @ Fdot_v + a1 * (yd_d - out.ydot) + a0 * (y_d - out.y) - Mdot_x3

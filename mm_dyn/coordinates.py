@@ -19,17 +19,6 @@ from ._validation import as_positive, as_vector
 from .dynamics import MODEL_VARIANTS
 
 
-def evenly_spaced(indices: np.ndarray) -> slice | np.ndarray:
-    """``indices`` as a slice when they are evenly spaced and increasing (the same entries, no gather)."""
-    idx = np.asarray(indices, dtype=int)
-    if idx.size == 0:
-        return idx
-    step = int(idx[1] - idx[0]) if idx.size > 1 else 1
-    if step > 0 and np.array_equal(idx, idx[0] + step * np.arange(idx.size)):
-        return slice(int(idx[0]), int(idx[-1]) + 1, step)
-    return idx
-
-
 class CoordinatesMixin:
     """Coordinate methods of :class:`~mm_dyn.MobileManipulator`."""
 

@@ -13,10 +13,11 @@ from collections.abc import Sequence
 import numpy as np
 import pinocchio as pin
 
+from ._indexing import index_or_slice
 from ._validation import as_positive, as_vector
 from .body_frame_derivatives import BodyFrameDerivativesMixin
 from .constraints import BASE, MimicJoint, PlatformConstraint, ResolvedCaster, ResolvedWheel
-from .coordinates import CoordinatesMixin, evenly_spaced
+from .coordinates import CoordinatesMixin
 from .derivatives import DerivativesMixin
 from .dynamics import DynamicsMixin
 from .exceptions import (
@@ -173,11 +174,11 @@ class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin, Deriva
         # the same index sets as slices where they are evenly spaced, for _to_pin (called at every
         # integration stage): basic indexing costs a fraction of a gather
         self._pin_index = (
-            evenly_spaced(self._plain_q),
-            evenly_spaced(self._plain_v),
-            evenly_spaced(self._cont_v),
-            evenly_spaced(self._cont_q),
-            evenly_spaced(self._cont_q + 1),
+            index_or_slice(self._plain_q, strided=True),
+            index_or_slice(self._plain_v, strided=True),
+            index_or_slice(self._cont_v, strided=True),
+            index_or_slice(self._cont_q, strided=True),
+            index_or_slice(self._cont_q + 1, strided=True),
         )
         self.base_indices = np.array(BASE, dtype=int)
         lo = np.full(self.n, -np.inf)

@@ -20,22 +20,12 @@ import weakref
 import numpy as np
 import pinocchio as pin
 
+from .._indexing import index_or_slice
+
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 #: FrameKinematics.shared's instances, per robot (dropped with the robot).
 _SHARED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
-
-
-def index_or_slice(indices) -> slice | np.ndarray:
-    """``indices`` as a slice when they are consecutive (basic indexing: no gather), else as an int array.
-
-    Selecting with the slice gives the same values as with the array (a view instead of a
-    copy, so a caller that needs a copy's memory layout copies it).
-    """
-    idx = np.asarray(indices, dtype=int).ravel()
-    if idx.size and np.array_equal(idx, np.arange(idx[0], idx[0] + idx.size)):
-        return slice(int(idx[0]), int(idx[0]) + idx.size)
-    return idx
 
 
 class FrameKinematics:
