@@ -1,7 +1,8 @@
 """Wall time of the planner on the double task of Eq. (53): one plan evaluation and the whole search.
 
 Run: ``python benchmarks/bench_planning.py [--generic] [--repeat N]``. Prints the
-figures; the target for the search is 30 s on one core. The search is the one of
+figures; the target for the search is 30 s on one core. One linearisation of the node
+coordinates is timed with the segment runs on shared steps and apart, alternately. The search is the one of
 ``mm-dyn reproduce planning``: a coarse direct transcription, the arcs fitted
 through it, Powell in node coordinates. ``--generic`` also times the search from
 the gradient-projection start (no transcription): L-BFGS as the experiment runs it,
@@ -24,7 +25,7 @@ import time
 from pathlib import Path
 
 from mm_dyn.experiments.planning import SETTINGS, make_planner
-from mm_dyn.planning import transcribe
+from mm_dyn.planning import NodeCoordinates, transcribe
 
 
 def _evaluation_worker() -> None:
@@ -128,6 +129,16 @@ def main() -> None:
         v = planner.cost(x)
         times.append(time.perf_counter() - t1)
     print(f"one plan evaluation (search settings): {1e3 * min(times):.1f} ms (V_o = {v:.4f})")
+    lin = {}
+    for _ in range(args.repeat):  # alternately, so that both see the same host
+        for shared in (True, False):
+            t1 = time.perf_counter()
+            NodeCoordinates.linearize(planner, x, differences="forward", shared_steps=shared)
+            lin[shared] = min(lin.get(shared, float("inf")), time.perf_counter() - t1)
+    print(
+        f"one linearisation (forward differences, L-BFGS's): {1e3 * lin[True]:.0f} ms with shared steps, "
+        f"{1e3 * lin[False]:.0f} ms with each segment run apart ({lin[False] / lin[True]:.2f}x; shortest of each)"
+    )
     print(
         f"coarse transcription ({st['intervals_per_task']} intervals/task): {t_coarse:.2f} s "
         f"(V_o = {coarse.cost:.4f}); arcs fitted through it: {t_fit:.2f} s (V_o = {info['fit_cost']:.4f})"

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import os
+import signal
 
 # pytest-xdist fills the cores with one process each: a BLAS thread pool on top of that only
 # oversubscribes them (read by OpenBLAS when numpy is first imported, so before that import).
@@ -19,6 +21,22 @@ import pytest  # noqa: E402
 import mm_dyn  # noqa: E402
 
 ROBOT_NAMES = ("planar_2dof", "omni_3dof", "omni_3dof_real", "omni_platform", "free_base", "tiago", "omni_ur5")
+
+
+@contextlib.contextmanager
+def default_sigint():
+    """Start subprocesses in this block with Ctrl-C at its default, whatever this process inherited.
+
+    A command started in the background of a non-interactive shell (``pytest ... &``, some CI
+    runners) ignores SIGINT, Python keeps it ignored, and a child inherits that: a test that stops
+    a command with SIGINT would wait for nothing. A Python handler is reset to the default in the
+    child, so setting one here gives the child the disposition a terminal's foreground job has.
+    """
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 @functools.cache

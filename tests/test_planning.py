@@ -292,7 +292,8 @@ def test_powell_beats_the_initial_solution_and_matches_direct_transcription():
     robot = make_robot("planar_2dof")
     planner = Planner(robot, double_task(robot, 3.0, 1.0), planar_q0(robot), rtol=1e-7, atol=1e-7, max_step=0.25)
     assert planner.suggest_segments() == (1, 1)  # the paper's method: one set of initial values per task
-    result = planner.optimize(maxiter=3, rounds=3, xtol=1e-4, ftol=1e-7, progress=False)
+    # two rounds of three Powell iterations: +2.7 % above the transcription after the first, +0.006 % after the second
+    result = planner.optimize(maxiter=3, rounds=2, xtol=1e-4, ftol=1e-7, progress=False)
     reference = transcribe(planner, intervals=20, initial=result.initial_plan)
     assert reference.success
     assert reference.path_error < 1e-9 and reference.no_slip_violation < 1e-9
@@ -300,7 +301,7 @@ def test_powell_beats_the_initial_solution_and_matches_direct_transcription():
     assert result.final_cost < reference.initial_cost
     rel = (result.final_cost - reference.cost) / reference.cost
     print(f"Powell {result.final_cost:.5f}, transcription {reference.cost:.5f}: {100 * rel:+.3f} %")
-    assert rel <= 0.02, f"Powell's optimum is {100 * rel:.2f} % above the transcription optimum"
+    assert abs(rel) < 2e-4, f"Powell's optimum is {100 * rel:+.4f} % from the transcription optimum"
     assert result.plan.max_path_error < 1e-6 and result.plan.max_no_slip_violation < 1e-8
 
 
@@ -381,7 +382,8 @@ def test_node_coordinates_gradient_matches_central_differences_of_the_cost(rng, 
     assert err < tolerance, err
 
 
-def test_linearization_reuses_the_runs_of_the_plan_it_is_given(rng):
+@pytest.mark.parametrize("shared_steps", [True, False])
+def test_linearization_reuses_the_runs_of_the_plan_it_is_given(rng, shared_steps):
     """The search's accepted plan as the reference runs: the same coordinates as integrating them again."""
     from mm_dyn.planning.shooting import NodeCoordinates
 
@@ -396,9 +398,9 @@ def test_linearization_reuses_the_runs_of_the_plan_it_is_given(rng):
         return integrate(*args, **kwargs)
 
     planner.run_segment = counted  # an instance attribute: this planner only
-    fresh = NodeCoordinates.linearize(planner, used, differences="forward")
+    fresh = NodeCoordinates.linearize(planner, used, differences="forward", shared_steps=shared_steps)
     n_fresh = len(calls)
-    reused = NodeCoordinates.linearize(planner, used, differences="forward", runs=runs)
+    reused = NodeCoordinates.linearize(planner, used, differences="forward", runs=runs, shared_steps=shared_steps)
     assert n_fresh - (len(calls) - n_fresh) == len(planner.segment_list)  # one reference run per segment saved
     np.testing.assert_array_equal(reused.gradient, fresh.gradient)
     np.testing.assert_array_equal(reused.q_end, fresh.q_end)

@@ -22,6 +22,8 @@ import pytest
 
 from mm_dyn.studies import StudySpec, execute, run_study, study_tasks
 
+from .conftest import default_sigint
+
 distributed = pytest.importorskip("distributed")
 
 STUDY = {
@@ -44,13 +46,14 @@ BIN = Path(sys.executable).parent
 
 
 def _start(args, log):
-    return subprocess.Popen(
-        [str(BIN / "dask"), *args],
-        stdout=log,
-        stderr=subprocess.STDOUT,
-        start_new_session=True,
-        cwd=log.name.rsplit("/", 1)[0],
-    )
+    with default_sigint():  # the fixture stops them with SIGINT
+        return subprocess.Popen(
+            [str(BIN / "dask"), *args],
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+            cwd=log.name.rsplit("/", 1)[0],
+        )
 
 
 @pytest.fixture(scope="module")

@@ -26,7 +26,7 @@ import mm_dyn
 from mm_dyn import viz
 from mm_dyn.exceptions import InvalidArgumentError, MmDynError, ShapeError
 
-from .conftest import make_robot
+from .conftest import default_sigint, make_robot
 
 W, H = 800, 600
 
@@ -317,13 +317,16 @@ def test_server_serves_and_stops():
     viewer.close()  # idempotent
 
 
-def test_cli_view_serves_until_ctrl_c():
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "mm_dyn.cli", "view", "planar_2dof"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+@pytest.mark.parametrize(("stop", "name"), [(signal.SIGINT, "Ctrl-C"), (signal.SIGTERM, "kill")])
+def test_cli_view_serves_until_ctrl_c_or_kill(stop, name):
+    with default_sigint():  # a terminal's foreground job, whatever this process inherited
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "mm_dyn.cli", "view", "planar_2dof"],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            env={**os.environ, "PYTHONFAULTHANDLER": "1"},  # SIGABRT dumps every thread's stack (see below)
+        )
     try:
         line = proc.stdout.readline()
         assert "http://127.0.0.1:" in line, line + proc.stderr.read()
@@ -331,8 +334,15 @@ def test_cli_view_serves_until_ctrl_c():
         with urllib.request.urlopen(url, timeout=10) as page:
             assert page.status == 200
         time.sleep(0.3)
-        proc.send_signal(signal.SIGINT)
-        assert proc.wait(timeout=20) == 0
+        proc.send_signal(stop)
+        try:
+            status = proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            # say where it hangs: the fault handler prints every thread's stack on SIGABRT
+            proc.send_signal(signal.SIGABRT)
+            _, err = proc.communicate(timeout=10)
+            pytest.fail(f"`mm-dyn view` still runs 20 s after {name}; its stacks:\n{err}")
+        assert status == 0, proc.stderr.read()
     finally:
         if proc.poll() is None:
             proc.kill()

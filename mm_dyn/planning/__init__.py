@@ -25,6 +25,7 @@ direct transcription, as an independent reference (and, coarse, as a start)::
 """
 
 from .costs import CallableCost, Cost, JointLimitDistance, Manipulability, ObstacleDistance, SumCost, TorqueNorm
+from .ensemble import EnsembleRun, integrate_ensemble
 from .esmv import PlanningModel, TaskSystem
 from .integration import TaskRun, integrate_task, integrate_task_adaptive
 from .lbfgs import LBFGSOutcome, lbfgs
@@ -43,6 +44,7 @@ from .transcription import TranscriptionResult, transcribe
 __all__ = [
     "CallableCost",
     "Cost",
+    "EnsembleRun",
     "FitResult",
     "JointLimitDistance",
     "LBFGSOutcome",
@@ -63,6 +65,7 @@ __all__ = [
     "best_gradient_projection",
     "fit_initial_values",
     "gradient_projection",
+    "integrate_ensemble",
     "integrate_task",
     "integrate_task_adaptive",
     "lbfgs",

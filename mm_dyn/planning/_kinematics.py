@@ -139,6 +139,16 @@ class FrameKinematics:
         self._last = (key, p, Jk)
         return p, Jk
 
+    def last_jacobian(self) -> tuple[bytes, np.ndarray, np.ndarray] | None:
+        """The latest answer of :meth:`jacobian6`, (q_k's bytes, p, J), to hand back to :meth:`recall`."""
+        return self._last
+
+    def recall(self, entry: tuple[bytes, np.ndarray, np.ndarray] | None) -> None:
+        """Make ``entry`` (from :meth:`last_jacobian`) the answer :meth:`jacobian6` reuses: a caller that
+        visits several configurations in turn (the planner's ensembles) gets each one's Jacobian back
+        without recomputing it."""
+        self._last = entry
+
     def jacobian(self, qk: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """World position p ∈ R^3 [m] and position Jacobian J = ∂p/∂q_k ∈ R^{3×n_k} at q_k."""
         p, J = self.jacobian6(qk)

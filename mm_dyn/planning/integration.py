@@ -184,6 +184,28 @@ _DP_ERROR = _combination(_DP_E)
 SPEED_LIMIT = 100.0
 
 
+def _trial_step(h: float, t: float, t_end: float, steps: int, max_steps: int) -> float:
+    """The step to try (the ``steps``-th, counting rejections): h cut to the interval's end, and taken
+    to the end when that is within 1 % further."""
+    if steps > max_steps:
+        raise SimulationError(t, f"more than {max_steps} steps: the planned motion is too fast to follow")
+    h = min(h, t_end - t)
+    return t_end - t if t + 1.01 * h >= t_end else h
+
+
+def _retry_step(h: float, ok: bool, err: float, t: float) -> float:
+    """The step after a rejected one: a quarter after a failed stage, else the error's 5th root rule."""
+    h *= 0.25 if not ok else max(0.2, 0.9 * err ** (-0.2))
+    if h < 1e-10 * max(1.0, abs(t)):
+        raise SimulationError(t, "the step size underflowed: the plan meets a singular configuration")
+    return h
+
+
+def _next_step(h: float, err: float, max_step: float) -> float:
+    """The step after an accepted one of error ``err`` (at most 5× longer, and at most ``max_step``)."""
+    return min(h * min(5.0, max(0.2, 0.9 * max(err, 1e-10) ** (-0.2))), max_step)
+
+
 class _Packed:
     """y = [q; c; λ_g; ∫μV dt; wheel angles] and its derivative from a :class:`Stage`."""
 
@@ -294,11 +316,7 @@ def integrate_task_adaptive(
             break
         while True:
             steps += 1
-            if steps > max_steps:
-                raise SimulationError(t, f"more than {max_steps} steps: the planned motion is too fast to follow")
-            h = min(h, t_end - t)
-            if t + 1.01 * h >= t_end:
-                h = t_end - t
+            h = _trial_step(h, t, t_end, steps, max_steps)
             try:
                 for j in range(1, 7):
                     rows, column = _DP_STAGES[j]
@@ -318,20 +336,14 @@ def integrate_task_adaptive(
                     ok = False
             if ok and err <= 1.0:
                 break
-            if not ok:
-                h *= 0.25
-            else:
-                h *= max(0.2, 0.9 * err ** (-0.2))
-            if h < 1e-10 * max(1.0, abs(t)):
-                raise SimulationError(t, "the step size underflowed: the plan meets a singular configuration")
+            h = _retry_step(h, ok, err, t)
         t = t + h if t + h < t_end else t_end
         y = y_new
         if not np.isfinite(y).all() or np.abs(sj.qdot).max() > SPEED_LIMIT:
             raise SimulationError(t, "the planned motion diverged (NaN, inf or runaway speed)")
         if y[i_v] > cost_limit:
             raise CostLimitError(t, cost_limit, y[i_v])
-        h_next = h * min(5.0, max(0.2, 0.9 * max(err, 1e-10) ** (-0.2)))
-        h = min(h_next, max_step)
+        h = _next_step(h, err, max_step)
         # re-anchor the self-motion basis when N(q) P has drifted from P; the last (FSAL) stage
         # was evaluated at (t, y) already, so its geometry serves unless t was snapped to t_end
         g = last[0]

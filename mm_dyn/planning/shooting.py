@@ -21,7 +21,10 @@ module provides what :meth:`~mm_dyn.planning.Planner.optimize` can use instead
   order): the cost becomes a function of the segment end configurations (the
   commutation configurations among them), like a direct method's knots, with the
   exact Euler-Lagrange arcs between them. The plans it produces are ordinary
-  plans of the given initial values; only the search coordinates change.
+  plans of the given initial values; only the search coordinates change. A
+  segment's perturbed runs are integrated together on one step sequence
+  (:mod:`mm_dyn.planning.ensemble`), so the differences are those of one smooth
+  discrete flow.
 - :func:`gradient_projection`: the classical local redundancy resolution
   q' = J_e⁺[u; 0] - k N Σ⁻¹ ∇β (N = I - J_e⁺ J_e), a cheap plan that descends β
   along the self-motions; it needs no optimisation and no reference solution.
@@ -39,6 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..exceptions import InvalidArgumentError, MmDynError, SimulationError
+from .ensemble import integrate_ensemble
 
 #: Residual [m, rad] the fit sees for initial values whose segment cannot be integrated.
 _FIT_MISS = 1e3
@@ -107,7 +111,15 @@ class NodeCoordinates:
         return int(self.reference.size)
 
     @classmethod
-    def linearize(cls, planner, params, step: float = 1e-5, differences: str = "central", runs=None) -> NodeCoordinates:
+    def linearize(
+        cls,
+        planner,
+        params,
+        step: float = 1e-5,
+        differences: str = "central",
+        runs=None,
+        shared_steps: bool = True,
+    ) -> NodeCoordinates:
         """Linearise every segment's flow (and its cost) around the plan of initial values ``params``.
 
         Args:
@@ -115,10 +127,18 @@ class NodeCoordinates:
             params: Reference initial values p̄ (n_parameters,).
             step: Difference step [rad/s for c, multiplier units for λ_g; m or rad for q].
             differences: ``"central"`` (default): 2(r+k) + 2(n-m) integrations of each segment
-                (the first: 2(r+k)), errors O(step²); ``"forward"``: half as many, O(step).
+                (the first: 2(r+k)), errors O(step²); ``"forward"``: half as many (and the
+                reference), O(step).
             runs: The segment runs of the plan with initial values ``params`` (what
-                ``planner._integrate(params)`` returned), reused as the reference runs instead of
+                ``planner._integrate(params)`` returned), reused as the reference runs (their end
+                configurations chain the segments, their costs sum to the reference V_o) instead of
                 integrating each segment once more; ``None``: integrate them here.
+            shared_steps: ``True`` (default): a segment's perturbed runs (with forward differences,
+                also the reference run they are differenced against) are integrated together on one
+                step sequence (:func:`~mm_dyn.planning.ensemble.integrate_ensemble`): the differences
+                are those of one smooth discrete flow, at about half the cost. Only for the
+                ``"dopri5"`` integrator and the ``"kkt"`` solver; elsewhere, and with ``False``,
+                each run is integrated on its own.
 
         Raises:
             InvalidArgumentError: an unknown ``differences``.
@@ -147,34 +167,36 @@ class NodeCoordinates:
                 # coordinates of consecutive segments point the same way
                 u, _, vt = np.linalg.svd(E.T @ Es[-1])
                 E = E @ (u @ vt)
-
-            def end(qs: np.ndarray, pp: np.ndarray, j=j, s=s) -> tuple[np.ndarray, float]:
-                r = planner.run_segment(j, qs, pp[: s.r], pp[s.r :])
-                return r.q_final, r.cost
-
-            def difference(plus, minus, E=E) -> tuple[np.ndarray, float]:
-                """(E^T Δq_end, Δcost) / (2 step) or / step, between two perturbed runs."""
-                (qp, cp), (qm, cm) = plus, minus
-                h = 2 * step if central else step
-                return E.T @ (qp - qm) / h, (cp - cm) / h
-
             n_p, n_s = pj.size, B.shape[1]
-            M = np.empty((E.shape[1], n_p))
-            N = np.zeros((E.shape[1], n_s))
-            Cp, Cq = np.empty(n_p), np.zeros(n_s)
-            here = (qe, run.cost)
+            # the perturbed runs: initial values ±step e_a, then (after the first segment) start
+            # configurations ±step B_a; with forward differences only the + runs and a reference
+            signs = (1.0, -1.0) if central else (1.0,)
+            members = [(q, pj + sign * step * e) for e in np.eye(n_p) for sign in signs]
+            if j > 0:
+                members += [(q + sign * step * b, pj) for b in B.T for sign in signs]
+            together = shared_steps and planner.method == "dopri5" and s.solver == "kkt"
+            if not central:
+                members.insert(0, (q, pj))
             try:
-                for a in range(n_p):
-                    e = np.zeros(n_p)
-                    e[a] = step
-                    M[:, a], Cp[a] = difference(end(q, pj + e), end(q, pj - e) if central else here)
-                if j > 0:
-                    for a in range(n_s):
-                        d = step * B[:, a]
-                        N[:, a], Cq[a] = difference(end(q + d, pj), end(q - d, pj) if central else here)
-                ok = all(np.isfinite(X).all() for X in (M, N, Cp, Cq))
+                if together:
+                    ends, costs = _run_together(planner, j, members)
+                else:
+                    ends, costs = _run_apart(planner, j, members, None if central else run)
+                ok = bool(np.isfinite(ends).all() and np.isfinite(costs).all())
             except MmDynError:
                 ok = False
+            if ok:
+                # column a of M (and of N) from the runs 2a and 2a + 1 (central), or 1 + a and 0 (forward)
+                h = 2 * step if central else step
+                plus = np.arange(0 if central else 1, len(members), 2 if central else 1)
+                minus = plus + 1 if central else np.zeros_like(plus)
+                D = E.T @ (ends[plus] - ends[minus]).T / h
+                dc = (costs[plus] - costs[minus]) / h
+                M, Cp = D[:, :n_p], dc[:n_p]
+                N, Cq = (D[:, n_p:], dc[n_p:]) if j > 0 else (np.zeros((E.shape[1], n_s)), np.zeros(n_s))
+                ok = all(np.isfinite(X).all() for X in (M, N, Cp, Cq))
+            else:
+                M, N = np.empty((E.shape[1], n_p)), np.zeros((E.shape[1], n_s))
             if ok and M.shape[0] == M.shape[1]:
                 sv = np.linalg.svd(M, compute_uv=False)
                 c = float(sv[0] / sv[-1]) if sv[-1] > 0 else math.inf
@@ -227,6 +249,44 @@ class NodeCoordinates:
         pbar = self.reference[self.offsets[j] : self.offsets[j + 1]]
         ds = self.start_basis[j].T @ (np.asarray(q) - self.q_start[j])
         return pbar + self.gain_inverse[j] @ (np.asarray(w) - self.start_gain[j] @ ds)
+
+
+def _run_together(planner, j: int, members) -> tuple[np.ndarray, np.ndarray]:
+    """End configurations (B, n) and costs (B,) of segment j's runs from (start q, initial values) pairs,
+    integrated together on one step sequence."""
+    _, s, t0, tf = planner.segment_list[j]
+    bases: dict[bytes, np.ndarray] = {}  # the runs from one start share its basis
+    P = []
+    for qs, _ in members:
+        key = qs.tobytes()
+        if key not in bases:
+            bases[key] = planner.segment_basis(j, qs)
+        P.append(bases[key])
+    values = np.array([pp for _, pp in members])
+    run = integrate_ensemble(
+        s,
+        np.array([qs for qs, _ in members]),
+        values[:, : s.r],
+        values[:, s.r :],
+        np.array(P),
+        t0=t0,
+        tf=tf,
+        rtol=planner.rtol,
+        atol=planner.atol,
+        max_step=planner.max_step,
+    )
+    return run.q_final, run.cost
+
+
+def _run_apart(planner, j: int, members, reference=None) -> tuple[np.ndarray, np.ndarray]:
+    """As :func:`_run_together`, each run integrated on its own; ``reference``: the run of members[0]."""
+    _, s, _, _ = planner.segment_list[j]
+    ends, costs = [], []
+    for i, (qs, pp) in enumerate(members):
+        r = reference if (i == 0 and reference is not None) else planner.run_segment(j, qs, pp[: s.r], pp[s.r :])
+        ends.append(r.q_final)
+        costs.append(r.cost)
+    return np.array(ends), np.array(costs)
 
 
 @dataclass

@@ -179,7 +179,7 @@ def cli_view(robot, html: str | os.PathLike | None = None, *, serve_seconds: flo
     Args:
         robot: The robot, shown at its neutral configuration q = 0.
         html: Output file; without it a meshcat server is started, its URL printed,
-            and the command waits for Ctrl-C.
+            and the command waits for Ctrl-C (SIGINT) or SIGTERM, and stops the server.
         serve_seconds: Stop serving after this many seconds (``None``: until Ctrl-C).
 
     Returns:
@@ -189,15 +189,29 @@ def cli_view(robot, html: str | os.PathLike | None = None, *, serve_seconds: flo
         out = export_html(robot, None, html)
         print(f"wrote {out} ({out.stat().st_size / 1e6:.2f} MB): {robot.name} at q = 0; open it in a web browser")
         return 0
-    with Viewer(robot, server=True) as viewer:
-        print(f"meshcat is serving {robot.name} at {viewer.url}", flush=True)
-        print("open it in a web browser; press Ctrl-C to stop", flush=True)
-        start = time.monotonic()
-        try:
-            while serve_seconds is None or time.monotonic() - start < serve_seconds:
-                time.sleep(0.2)
-        except KeyboardInterrupt:
-            print("stopped", file=sys.stderr)
+    import signal  # noqa: PLC0415
+    import threading  # noqa: PLC0415
+
+    def terminate(signum, frame):
+        raise KeyboardInterrupt  # as Ctrl-C: leave the loop below, so that the meshcat server stops too
+
+    # `kill` (SIGTERM) would otherwise end the process at once and leave the server running (it runs in
+    # a session of its own); a signal handler can only be set from the main thread
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, terminate) if main else None
+    try:
+        with Viewer(robot, server=True) as viewer:
+            print(f"meshcat is serving {robot.name} at {viewer.url}", flush=True)
+            print("open it in a web browser; press Ctrl-C to stop", flush=True)
+            start = time.monotonic()
+            try:
+                while serve_seconds is None or time.monotonic() - start < serve_seconds:
+                    time.sleep(0.2)
+            except KeyboardInterrupt:
+                print("stopped", file=sys.stderr)
+    finally:
+        if main:
+            signal.signal(signal.SIGTERM, previous)
     return 0
 
 
