@@ -323,7 +323,7 @@ def _segment_ends(planner, params):
 
 
 def test_node_coordinates_move_the_segment_ends_and_decouple_the_segments(rng):
-    from mm_dyn.planning.shooting import NodeCoordinates
+    from mm_dyn.planning.node_coordinates import NodeCoordinates
 
     robot = make_robot("planar_2dof")
     planner = _stiff_planner(robot)
@@ -365,7 +365,7 @@ def test_node_coordinates_move_the_segment_ends_and_decouple_the_segments(rng):
 @pytest.mark.parametrize(("differences", "tolerance"), [("central", 1e-6), ("forward", 1e-3)])
 def test_node_coordinates_gradient_matches_central_differences_of_the_cost(rng, differences, tolerance):
     """∇_w V_o from the linearisation's own perturbed runs vs central differences of V_o(w) in node coordinates."""
-    from mm_dyn.planning.shooting import NodeCoordinates
+    from mm_dyn.planning.node_coordinates import NodeCoordinates
 
     robot = make_robot("planar_2dof")
     planner = _stiff_planner(robot, segments=(2, 2))
@@ -385,7 +385,7 @@ def test_node_coordinates_gradient_matches_central_differences_of_the_cost(rng, 
 @pytest.mark.parametrize("shared_steps", [True, False])
 def test_linearization_reuses_the_runs_of_the_plan_it_is_given(rng, shared_steps):
     """The search's accepted plan as the reference runs: the same coordinates as integrating them again."""
-    from mm_dyn.planning.shooting import NodeCoordinates
+    from mm_dyn.planning.node_coordinates import NodeCoordinates
 
     planner = _stiff_planner(make_robot("planar_2dof"), segments=(2, 2))
     pbar = 0.05 * rng.normal(size=planner.n_parameters)

@@ -9,7 +9,7 @@ import mm_dyn
 from mm_dyn.planning import Planner
 from mm_dyn.planning.ensemble import _Stacked, integrate_ensemble
 from mm_dyn.planning.integration import integrate_task_adaptive
-from mm_dyn.planning.shooting import NodeCoordinates
+from mm_dyn.planning.node_coordinates import NodeCoordinates
 
 from .conftest import make_robot
 from .test_planning import double_task, planar_q0

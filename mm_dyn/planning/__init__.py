@@ -7,7 +7,9 @@ task, for given initial values [c; λ_g] of each task (or shooting segment), and
 :meth:`Planner.optimize` searches those values with Powell's method (the paper's)
 or with L-BFGS (:mod:`mm_dyn.planning.lbfgs`, from the gradient of V_o that each
 linearisation gives), in the well-conditioned node coordinates of
-:mod:`mm_dyn.planning.shooting` and from a starting motion of your choice. :func:`transcribe` solves the same problem by
+:mod:`mm_dyn.planning.node_coordinates` (linearised on ensembles of segment runs,
+:mod:`mm_dyn.planning.ensemble`) and from a starting motion of your choice
+(:mod:`mm_dyn.planning.shooting`). :func:`transcribe` solves the same problem by
 direct transcription, as an independent reference (and, coarse, as a start)::
 
     import mm_dyn
@@ -29,15 +31,9 @@ from .ensemble import EnsembleRun, integrate_ensemble
 from .esmv import PlanningModel, TaskSystem
 from .integration import TaskRun, integrate_task, integrate_task_adaptive
 from .lbfgs import LBFGSOutcome, lbfgs
+from .node_coordinates import NodeCoordinates
 from .planner import Plan, Planner, PlanningResult
-from .shooting import (
-    FitResult,
-    LocalPlan,
-    NodeCoordinates,
-    best_gradient_projection,
-    fit_initial_values,
-    gradient_projection,
-)
+from .shooting import FitResult, LocalPlan, best_gradient_projection, fit_initial_values, gradient_projection
 from .task import Task
 from .transcription import TranscriptionResult, transcribe
 

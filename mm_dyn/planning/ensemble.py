@@ -1,6 +1,6 @@
 """Several runs of one shooting segment integrated together, on one step sequence.
 
-:meth:`~mm_dyn.planning.shooting.NodeCoordinates.linearize` differences the end
+:meth:`~mm_dyn.planning.node_coordinates.NodeCoordinates.linearize` differences the end
 configuration and the cost of a segment over B slightly different runs ("members": the
 reference and its perturbed initial values or start configurations). Integrated one by
 one, every run pays NumPy's per-call overhead on its own small matrices (n ≲ 10), and

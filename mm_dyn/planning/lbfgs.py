@@ -1,7 +1,7 @@
 """L-BFGS over the node coordinates: the planner's gradient-based search (``Planner.optimize(method="l-bfgs")``).
 
 Every iteration re-linearises the node coordinates w at the current plan
-(:meth:`~mm_dyn.planning.shooting.NodeCoordinates.linearize`), whose perturbed segment
+(:meth:`~mm_dyn.planning.node_coordinates.NodeCoordinates.linearize`), whose perturbed segment
 runs also give ∇_w V_o at no further cost. The step is L-BFGS's (the two-loop recursion,
 Nocedal & Wright, *Numerical Optimization*, Algorithm 7.4) over the last ``memory``
 curvature pairs
@@ -33,6 +33,7 @@ import numpy as np
 
 from ..exceptions import CostLimitError, InvalidArgumentError, MmDynError
 from ..progress import Progress
+from .node_coordinates import NodeCoordinates
 
 #: Armijo's sufficient-decrease constant of the line search.
 ARMIJO = 1e-4
@@ -165,8 +166,6 @@ def lbfgs(
     Raises:
         InvalidArgumentError: ``cutoff`` not a number of at least :data:`CUTOFF` (NaN included).
     """
-    from .shooting import NodeCoordinates  # noqa: PLC0415 - shooting imports the planner
-
     if not (isinstance(cutoff, int | float) and cutoff >= CUTOFF):
         raise InvalidArgumentError(
             "cutoff", cutoff, f">= CUTOFF = {CUTOFF:g} (below it a trial the line search could accept is stopped)"

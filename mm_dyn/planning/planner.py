@@ -16,7 +16,7 @@ like exp(ρ t) along the self-motions and one set of initial values per task is
 hopeless to shoot with: ``segments`` cuts each task into sub-tasks with their own
 free initial values (:meth:`Planner.suggest_segments` picks them from ρ). Powell
 then moves the segment end configurations rather than the raw initial values
-(:class:`~mm_dyn.planning.shooting.NodeCoordinates`, ``coordinates="nodes"``) and
+(:class:`~mm_dyn.planning.node_coordinates.NodeCoordinates`, ``coordinates="nodes"``) and
 can start from the arcs fitted through a motion (``start=``): the gradient-projection
 plan, or any plan, such as a coarse direct transcription (:func:`~mm_dyn.planning.transcribe`).
 The search converges locally: on the stiff problem of Section 5.1 the start
@@ -361,7 +361,7 @@ class Planner(PowellSearch):
     ) -> tuple[list[TaskRun], float, np.ndarray]:
         """Integrate every segment; without recording, reuse the unchanged leading segments of the last call.
 
-        With ``coordinates`` (a :class:`~mm_dyn.planning.shooting.NodeCoordinates`),
+        With ``coordinates`` (a :class:`~mm_dyn.planning.node_coordinates.NodeCoordinates`),
         ``params`` are its search variables and each segment's initial values are
         computed from them and the segment's actual start configuration.
 

@@ -4,7 +4,7 @@ Every plan the search evaluates is the plan of some initial values [c; λ_g] of 
 task or shooting segment (the paper's free parameters); the options choose where
 the search starts, the method (Powell's, the paper's, or L-BFGS with the gradient of
 :mod:`mm_dyn.planning.lbfgs`) and in which coordinates Powell moves (raw initial values,
-or the node coordinates of :class:`~mm_dyn.planning.shooting.NodeCoordinates`).
+or the node coordinates of :class:`~mm_dyn.planning.node_coordinates.NodeCoordinates`).
 """
 
 from __future__ import annotations
@@ -18,6 +18,8 @@ import numpy as np
 from .._validation import as_vector
 from ..exceptions import InvalidArgumentError, MmDynError, SimulationError
 from ..progress import Progress
+from .lbfgs import lbfgs
+from .node_coordinates import DIFFERENCES, NodeCoordinates
 from .plan import PlanningResult
 
 #: Coordinates in which :meth:`Planner.optimize` lets Powell move.
@@ -74,7 +76,7 @@ class PowellSearch:
                 ``penalty``, and no Powell option).
             coordinates: ``"initial-values"`` (Powell's default, the paper's): Powell moves
                 [c; λ_g] directly; ``"nodes"``: Powell moves the segment end
-                configurations (:class:`~mm_dyn.planning.shooting.NodeCoordinates`,
+                configurations (:class:`~mm_dyn.planning.node_coordinates.NodeCoordinates`,
                 re-linearised at the best plan every round), which keeps a change of
                 one segment from dragging the later ones along when β is stiff and the
                 task is cut into segments. Linearising costs 2(r+k) + 2(n-m)
@@ -114,9 +116,6 @@ class PowellSearch:
                 ``differences``, or ``coordinates="initial-values"`` with ``"l-bfgs"``.
         """
         from scipy.optimize import minimize
-
-        from .lbfgs import lbfgs  # noqa: PLC0415 - lbfgs imports shooting, which imports the planner
-        from .shooting import DIFFERENCES, NodeCoordinates  # noqa: PLC0415 - shooting imports the planner
 
         if method not in SEARCH_METHODS:
             raise InvalidArgumentError("method", method, f"one of {SEARCH_METHODS}")
