@@ -68,7 +68,7 @@ SETTINGS: dict = {
         "differences": "forward",
     },
     "transcription": {"intervals_per_task": 30, "method": "SLSQP"},
-    "quick": {"powell_maxfev": 40, "transcription_intervals_per_task": 8, "generic_maxiter": 3},
+    "quick": {"powell_maxfev": 25, "transcription_intervals_per_task": 8, "generic_maxiter": 3},
 }
 
 #: Largest relative excess of the planner's optimum over the transcription optimum that counts as agreement.
