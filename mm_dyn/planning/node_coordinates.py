@@ -110,8 +110,8 @@ class NodeCoordinates:
             params: Reference initial values p̄ (n_parameters,).
             step: Difference step [rad/s for c, multiplier units for λ_g; m or rad for q].
             differences: ``"central"`` (default): 2(r+k) + 2(n-m) integrations of each segment
-                (the first: 2(r+k)), errors O(step²); ``"forward"``: half as many (and the
-                reference), O(step).
+                (the first: 2(r+k)), errors O(step²); ``"forward"``: half as many (with shared
+                steps, and a rerun of the reference), O(step).
             runs: The segment runs of the plan with initial values ``params`` (what
                 ``planner._integrate(params)`` returned), reused as the reference runs (their end
                 configurations chain the segments, their costs sum to the reference V_o) instead of
@@ -119,7 +119,8 @@ class NodeCoordinates:
             shared_steps: ``True`` (default): a segment's perturbed runs (with forward differences,
                 also the reference run they are differenced against) are integrated together on one
                 step sequence (:func:`~mm_dyn.planning.ensemble.integrate_ensemble`): the differences
-                are those of one smooth discrete flow, at about half the cost. Only for the
+                are those of one smooth discrete flow, at about two thirds of the cost (Section 5.1:
+                0.42 s against 0.63 s per linearisation). Only for the
                 ``"dopri5"`` integrator and the ``"kkt"`` solver; elsewhere, and with ``False``,
                 each run is integrated on its own.
 
