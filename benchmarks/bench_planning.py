@@ -2,9 +2,9 @@
 
 Run: ``python benchmarks/bench_planning.py [--generic] [--repeat N]``. Prints the
 figures; the target for the search is 30 s on one core. One linearisation of the node
-coordinates is timed with the segment runs on shared steps and apart, alternately. The search is the one of
-``mm-dyn reproduce planning``: a coarse direct transcription, the arcs fitted
-through it, Powell in node coordinates. ``--generic`` also times the search from
+coordinates is timed with the segment runs on shared steps and apart, alternately. The
+search is the one of ``mm-dyn reproduce planning``: a coarse direct transcription, the
+arcs fitted through it, Powell in node coordinates. ``--generic`` also times the search from
 the gradient-projection start (no transcription): L-BFGS as the experiment runs it,
 and beside it, in the same run, Powell with the rounds the experiment used before
 (:data:`POWELL_GENERIC`).

@@ -27,18 +27,11 @@ import numpy as np
 
 from ..exceptions import InvalidArgumentError, ShapeError, SimulationError, SingularConfigurationError
 from .esmv import SINGULAR_LIMIT, TaskSystem, orthonormal_columns
-from .integration import _DP_C, _DP_E, SPEED_LIMIT, _next_step, _retry_step, _trial_step
+from .integration import _DP_A, _DP_C, _DP_E, SPEED_LIMIT, _next_step, _retry_step, _trial_step
 
-# Dormand-Prince 5(4): the stage coefficients as arrays, for the stacked combinations Σ a_i k_i
-_DP_ROWS = (
-    None,
-    np.array([1 / 5]),
-    np.array([3 / 40, 9 / 40]),
-    np.array([44 / 45, -56 / 15, 32 / 9]),
-    np.array([19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729]),
-    np.array([9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656]),
-    np.array([35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84]),
-)
+# Dormand-Prince 5(4) (integration's tableau): each stage's coefficients as an array, for the
+# stacked combinations Σ a_i k_i
+_DP_ROWS = (None, *(np.array(a) for a in _DP_A[1:]))
 _DP_ERR = np.array(_DP_E)
 
 
@@ -85,17 +78,15 @@ class _Stacked:
     def __init__(self, system: TaskSystem) -> None:
         self.system = system
         self.model = system.model
-        self._sigma_identity = system._sigma_identity
-        self._sigma_diag = system._sigma_diag
-        self._Sigma = system.Sigma
 
     def sigma(self, V: np.ndarray) -> np.ndarray:
-        """Σ v for each member: V of shape (B, n) or (B, n, r)."""
-        if self._sigma_identity:
+        """Σ v for each member: V of shape (B, n) or (B, n, r) (TaskSystem._sigma on a stack)."""
+        s = self.system
+        if s._sigma_identity:
             return V
-        if self._sigma_diag is not None:
-            return self._sigma_diag[:, None] * V if V.ndim == 3 else self._sigma_diag * V
-        return self._Sigma @ V if V.ndim == 3 else V @ self._Sigma.T
+        if s._sigma_diag is not None:
+            return s._sigma_diag[:, None] * V if V.ndim == 3 else s._sigma_diag * V
+        return s.Sigma @ V if V.ndim == 3 else V @ s.Sigma.T
 
     def geometry(self, t: float, Q: np.ndarray) -> _Geometry:
         s, model = self.system, self.model
@@ -256,17 +247,15 @@ def integrate_ensemble(
     if Q0.ndim != 2 or Q0.shape[1] != n or Q0.shape[0] == 0:
         raise ShapeError("Q0", ("B", n), Q0.shape, "one start configuration per member, B >= 1")
     B = Q0.shape[0]
-    arrays = {"C0": (np.asarray(C0, dtype=float), (B, r)), "L0": (np.asarray(L0, dtype=float), (B, k))}
-    arrays["P0"] = (np.array(P0, dtype=float), (B, n, r))
-    for name, (a, shape) in arrays.items():
+    C0, L0, P = np.asarray(C0, dtype=float), np.asarray(L0, dtype=float), np.array(P0, dtype=float)
+    for name, a, shape in (("C0", C0, (B, r)), ("L0", L0, (B, k)), ("P0", P, (B, n, r))):
         if a.shape != shape:
             raise ShapeError(name, shape, a.shape, f"one per member of Q0 ({B})")
     Y = np.empty((B, size))
     Y[:, :n] = Q0
-    Y[:, i_c:i_l] = arrays["C0"][0]
-    Y[:, i_l:i_v] = arrays["L0"][0]
+    Y[:, i_c:i_l] = C0
+    Y[:, i_l:i_v] = L0
     Y[:, i_v] = 0.0
-    P = arrays["P0"][0]
     K = np.empty((7, B, size))  # k_1 ... k_7 of a step, each stacked over the members
     last: list[_Geometry | None] = [None]
 

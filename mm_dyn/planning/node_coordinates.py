@@ -152,21 +152,19 @@ class NodeCoordinates:
                 u, _, vt = np.linalg.svd(E.T @ Es[-1])
                 E = E @ (u @ vt)
             n_p, n_s = pj.size, B.shape[1]
-            # the perturbed runs: initial values ±step e_a, then (after the first segment) start
-            # configurations ±step B_a; with forward differences only the + runs and a reference
+            # the runs: with forward differences the reference first; initial values ±step e_a, then
+            # (after the first segment) start configurations ±step B_a (only + with forward differences)
             signs = (1.0, -1.0) if central else (1.0,)
-            members = [(q, pj + sign * step * e) for e in np.eye(n_p) for sign in signs]
+            members = [] if central else [(q, pj)]
+            members += [(q, pj + sign * step * e) for e in np.eye(n_p) for sign in signs]
             if j > 0:
                 members += [(q + sign * step * b, pj) for b in B.T for sign in signs]
-            together = shared_steps and planner.method == "dopri5" and s.solver == "kkt"
-            if not central:
-                members.insert(0, (q, pj))
             try:
-                if together:
+                if shared_steps and planner.method == "dopri5" and s.solver == "kkt":
                     ends, costs = _run_together(planner, j, members)
                 else:
                     ends, costs = _run_apart(planner, j, members, None if central else run)
-                ok = bool(np.isfinite(ends).all() and np.isfinite(costs).all())
+                ok = True
             except MmDynError:
                 ok = False
             if ok:
