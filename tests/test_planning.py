@@ -614,14 +614,30 @@ def test_gradient_projection_keeps_the_path_and_descends_beta():
     assert best.gain == 0.5 and best.cost < zero.cost
 
 
-def test_eq53_search_is_within_two_percent_of_direct_transcription():
+@pytest.fixture(scope="module")
+def eq53_transcription():
+    """Section 5.1's fine direct transcription, the independent reference of both Eq. (53) searches.
+
+    Computed once per worker process: the two searches are the first tests of the suite, so they
+    usually run one after the other on the same worker.
+    """
+    from mm_dyn.experiments.planning import SETTINGS, make_planner
+
+    planner = make_planner()
+    initial = planner.evaluate_pseudoinverse()
+    reference = transcribe(planner, intervals=SETTINGS["transcription"]["intervals_per_task"], initial=initial)
+    assert reference.success
+    return reference
+
+
+def test_eq53_search_is_within_two_percent_of_direct_transcription(eq53_transcription):
     """Section 5.1: Powell in node coordinates from a coarse transcription vs the fine transcription."""
     from mm_dyn.experiments.planning import AGREEMENT, SETTINGS, make_planner
 
     planner = make_planner()
     assert planner.segments == (1, 6)
     initial = planner.evaluate_pseudoinverse()
-    reference = transcribe(planner, intervals=SETTINGS["transcription"]["intervals_per_task"], initial=initial)
+    reference = eq53_transcription
     coarse = transcribe(planner, intervals=SETTINGS["start"]["intervals_per_task"], initial=initial)
     result = planner.optimize(start=coarse, progress=False, **SETTINGS["powell"])
     rel = (result.final_cost - reference.cost) / reference.cost
@@ -632,13 +648,13 @@ def test_eq53_search_is_within_two_percent_of_direct_transcription():
     assert result.plan.max_path_error < 1e-6 and result.plan.max_no_slip_violation < 1e-8
 
 
-def test_eq53_search_from_the_gradient_projection_start_is_within_two_percent():
+def test_eq53_search_from_the_gradient_projection_start_is_within_two_percent(eq53_transcription):
     """Section 5.1 without any transcription in the search: the gradient-projection start, node coordinates."""
     from mm_dyn.experiments.planning import AGREEMENT, SETTINGS, make_planner
 
     planner = make_planner()
     initial = planner.evaluate_pseudoinverse()
-    reference = transcribe(planner, intervals=SETTINGS["transcription"]["intervals_per_task"], initial=initial)
+    reference = eq53_transcription
     settings = SETTINGS["generic_start"]
     result = planner.optimize(progress=False, **settings)
     assert result.info["start"] == "gradient-projection" and result.info["method"] == "l-bfgs"

@@ -85,17 +85,24 @@ def test_shared_steps_give_the_linearisation_of_separate_runs(rng):
     assert err < 1e-6, err  # both are central differences of the same flow, O(step²) = 1e-10 apart
 
 
-def test_ensemble_raises_where_a_member_diverges():
-    """A member whose self-motion runs away ends the ensemble with the integrator's error (no silent NaN)."""
+@pytest.mark.parametrize("value", [1e3, 1e4])
+def test_ensemble_and_single_run_raise_where_a_member_diverges(value):
+    """A run whose self-motion runs away ends with the integrator's error (no silent NaN).
+
+    With 1e3 the first step is accepted and the motion runs away after it; with 1e4 every
+    stage of the first trial steps fails, before any error estimate exists.
+    """
     planner = _planner()
     _, s, t0, tf = planner.segment_list[0]
     q = planner.q0[planner.model.kin.kinematic_indices][planner.model.planned].copy()
     P = np.array([planner.P0, planner.P0])
-    values = np.array([[0.0] * (s.r + s.k), [1e3] * (s.r + s.k)])
-    with pytest.raises(mm_dyn.MmDynError):
+    values = np.array([[0.0] * (s.r + s.k), [value] * (s.r + s.k)])
+    with pytest.raises(mm_dyn.SimulationError, match="diverged"):
         integrate_ensemble(
             s, np.array([q, q]), values[:, : s.r], values[:, s.r :], P, t0=t0, tf=tf, rtol=1e-8, atol=1e-8, max_steps=50
         )
+    with pytest.raises(mm_dyn.SimulationError, match="diverged"):
+        planner.run_segment(0, q, values[1, : s.r], values[1, s.r :])
 
 
 def test_ensemble_names_the_argument_of_the_wrong_shape():

@@ -279,6 +279,7 @@ def integrate_ensemble(
         while True:
             steps += 1
             h = _trial_step(h, t, t_end, steps, max_steps)
+            err = math.inf  # no estimate until every stage of this trial is evaluated
             try:
                 for j in range(1, 7):
                     Yj = Y + h * (_DP_ROWS[j] @ K[:j].reshape(j, -1)).reshape(B, size)

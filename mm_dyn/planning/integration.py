@@ -317,6 +317,7 @@ def integrate_task_adaptive(
         while True:
             steps += 1
             h = _trial_step(h, t, t_end, steps, max_steps)
+            err = math.inf  # no estimate until every stage of this trial is evaluated
             try:
                 for j in range(1, 7):
                     rows, column = _DP_STAGES[j]
