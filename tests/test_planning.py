@@ -578,6 +578,48 @@ def test_fit_stops_at_the_first_iterate_within_its_tolerance(rng):
     assert early.cost == pytest.approx(full.cost, rel=1e-9)
 
 
+def test_fit_spends_at_most_its_budget_of_runs_and_keeps_the_best_it_evaluated(rng, monkeypatch):
+    """max_iterations·(r+k+1) segment runs per segment after the starting guess's, whatever SciPy's max_nfev
+    counts (from SciPy 1.16 on it leaves the forward-difference Jacobian out); no run is made twice."""
+    from mm_dyn.planning.node_coordinates import path_null_basis
+    from mm_dyn.planning.shooting import fit_initial_values
+
+    planner, _, _, reference = _plan_to_fit(rng)
+    runs, original = [], planner.run_segment
+
+    def counted(j, *args, **kwargs):
+        runs.append(j)
+        return original(j, *args, **kwargs)
+
+    monkeypatch.setattr(planner, "run_segment", counted)
+    fit = fit_initial_values(planner, reference, max_iterations=1, tol=1e-300)  # no residual that small
+    monkeypatch.undo()
+    for j, (_, s, _, _) in enumerate(planner.segment_list):
+        assert 0 < fit.iterations[j] <= s.r + s.k + 1
+        assert runs.count(j) == fit.iterations[j] + 1  # and the starting guess's; the kept values ran already
+    # the residuals and the cost it reports are those of the initial values it returns (plain runs)
+    ends = _segment_ends(planner, fit.params)
+    for j, (_, s, _, tf) in enumerate(planner.segment_list):
+        target = reference.at(tf)
+        expected = np.linalg.norm(path_null_basis(s, tf, target).T @ (ends[j] - target))
+        assert fit.residuals[j] == pytest.approx(expected, rel=1e-9, abs=1e-15)
+    assert fit.cost == pytest.approx(planner.cost(fit.params), rel=1e-12)
+
+
+def test_fit_whose_every_run_fails_raises_the_planners_error(rng, monkeypatch):
+    """A segment that no initial values can integrate ends in the planner's own error, not in one of the fit's."""
+    from mm_dyn.planning.shooting import fit_initial_values
+
+    planner, _, _, reference = _plan_to_fit(rng)
+
+    def failing(j, *args, **kwargs):
+        raise mm_dyn.SimulationError(0.0, "the planned motion diverged (every run, in this test)")
+
+    monkeypatch.setattr(planner, "run_segment", failing)
+    with pytest.raises(mm_dyn.SimulationError, match="in this test"):
+        fit_initial_values(planner, reference, max_iterations=1)
+
+
 def test_gradient_projection_keeps_the_path_and_descends_beta():
     from mm_dyn.planning.shooting import best_gradient_projection, gradient_projection
 

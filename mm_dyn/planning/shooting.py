@@ -143,7 +143,8 @@ def best_gradient_projection(planner, gains: Sequence[float] = GRADIENT_PROJECTI
 
 
 class _Fitted(Exception):  # noqa: N818 - a signal, not an error
-    """Raised by a fit's residual at an iterate within the tolerance, to end the search there."""
+    """Raised by a fit's residual to end Levenberg-Marquardt with the iterate it carries: the first one
+    within the tolerance, or the best one evaluated once the segment's budget of runs is spent."""
 
     def __init__(self, x: np.ndarray, r: np.ndarray) -> None:
         super().__init__()
@@ -158,7 +159,8 @@ class FitResult:
         params: [c_1; λ_g,1; ...] (n_parameters,).
         residuals: ‖E_jᵀ (q_end,j - q_ref(t_j))‖ per segment [m or rad] (E_j: null(J) basis at the target).
         cost: V_o of the plan of ``params``.
-        iterations: Segment integrations spent by the fit, per segment.
+        iterations: Segment runs Levenberg-Marquardt spent, per segment, beyond the starting guess's
+            (0 where the guess was within ``tol``).
     """
 
     params: np.ndarray
@@ -168,7 +170,7 @@ class FitResult:
 
 
 def fit_initial_values(
-    planner, reference: LocalPlan, *, max_iterations: int = 20, tol: float = 1e-9, step: float = 1e-6
+    planner, reference: LocalPlan, *, max_iterations: int = 25, tol: float = 1e-9, step: float = 1e-6
 ) -> FitResult:
     """Fit each segment's initial values so that its arc ends at the reference configuration (Levenberg-Marquardt).
 
@@ -181,8 +183,14 @@ def fit_initial_values(
     Args:
         planner: The :class:`~mm_dyn.planning.Planner`.
         reference: A :class:`LocalPlan` (e.g. from :func:`gradient_projection`).
-        max_iterations: Jacobian evaluations per segment (the budget of plan segments is
-            ``max_iterations·(r+k+1)``).
+        max_iterations: Levenberg-Marquardt iterations per segment, as a budget of
+            ``max_iterations·(r+k+1)`` segment runs after the starting guess's (an iteration
+            costs a forward-difference Jacobian, r+k runs, and a trial step). The fit counts
+            its runs itself, because SciPy's ``max_nfev`` leaves the Jacobian's evaluations
+            out from SciPy 1.16 on and counts them before; once the budget is spent it keeps
+            the best initial values it evaluated. Section 5.1's fits need up to 80 runs on a
+            segment (the 3 s first task from the gradient-projection start), within the 100 of
+            the default.
         tol: Residual [m, rad] below which a segment's fit ends: its starting guess is kept
             when it is that close already, and Levenberg-Marquardt stops at the first iterate
             that is. The default, 1e-9, lies two orders of magnitude below the integrator's
@@ -207,18 +215,34 @@ def fit_initial_values(
         c0 = np.linalg.lstsq(Qe, v_ref - base, rcond=None)[0] if s.r else np.zeros(0)
         x = np.concatenate((c0, np.zeros(s.k)))
 
-        fit = {"runs": 0, "stop": False}  # segment runs so far; stop at a residual within tol
+        budget = max_iterations * (x.size + 1)
+        # segment runs so far, the best iterate (‖r‖, x, r), and the run of every initial values
+        # evaluated (keyed by their bytes): Levenberg-Marquardt starts by evaluating the starting
+        # guess again, and the fit ends by running the values it keeps
+        fit: dict = {"runs": 0, "stop": False, "best": (math.inf, x, np.full(E.shape[1], _FIT_MISS)), "runs_of": {}}
 
-        def residual(xx: np.ndarray, j=j, s=s, q=q, E=E, target=target, fit=fit) -> np.ndarray:
-            fit["runs"] += 1
-            try:
-                qe = planner.run_segment(j, q, xx[: s.r], xx[s.r :]).q_final
-            except MmDynError:
+        def residual(xx: np.ndarray, j=j, s=s, q=q, E=E, target=target, fit=fit, budget=budget) -> np.ndarray:
+            key = xx.tobytes()
+            if key in fit["runs_of"]:
+                run = fit["runs_of"][key]
+            else:
+                if fit["stop"] and fit["runs"] > budget:
+                    raise _Fitted(fit["best"][1], fit["best"][2])  # the budget is spent: the best so far
+                fit["runs"] += 1
+                try:
+                    run = planner.run_segment(j, q, xx[: s.r], xx[s.r :])
+                except MmDynError:
+                    run = None
+                fit["runs_of"][key] = run
+            if run is None:
                 return np.full(E.shape[1], _FIT_MISS)
-            r = E.T @ (qe - target)
+            r = E.T @ (run.q_final - target)
             if not np.isfinite(r).all():
                 return np.full(E.shape[1], _FIT_MISS)
-            if fit["stop"] and np.linalg.norm(r) <= tol:
+            norm = float(np.linalg.norm(r))
+            if norm < fit["best"][0]:
+                fit["best"] = (norm, xx.copy(), r)
+            if fit["stop"] and norm <= tol:
                 # MINPACK's LM has no stop on the residual's size: end it from inside, with this iterate
                 raise _Fitted(xx.copy(), r)
             return r
@@ -235,7 +259,7 @@ def fit_initial_values(
                     diff_step=step,
                     xtol=1e-12,
                     ftol=1e-12,
-                    max_nfev=max_iterations * (x.size + 1),
+                    max_nfev=2 * budget + 2,  # a backstop only: the residual ends the search on the budget
                 )
                 x_fit, r_fit = sol.x, sol.fun
             except _Fitted as done:
@@ -243,11 +267,13 @@ def fit_initial_values(
             it = fit["runs"] - 1
             if np.linalg.norm(r_fit) < np.linalg.norm(r0):
                 x, r0 = x_fit, r_fit
-        try:
-            run = planner.run_segment(j, q, x[: s.r], x[s.r :])
-        except MmDynError:  # keep the start's guess when even the fit cannot integrate
-            x = np.concatenate((c0, np.zeros(s.k)))
-            run = planner.run_segment(j, q, x[: s.r], x[s.r :])
+        run = fit["runs_of"].get(np.asarray(x, dtype=float).tobytes())
+        if run is None:
+            try:
+                run = planner.run_segment(j, q, x[: s.r], x[s.r :])
+            except MmDynError:  # keep the start's guess when even the fit cannot integrate
+                x = np.concatenate((c0, np.zeros(s.k)))
+                run = planner.run_segment(j, q, x[: s.r], x[s.r :])
         total += run.cost
         out.append(x)
         res.append(float(np.linalg.norm(r0)))
