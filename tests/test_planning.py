@@ -305,6 +305,27 @@ def test_powell_beats_the_initial_solution_and_matches_direct_transcription():
     assert result.plan.max_path_error < 1e-6 and result.plan.max_no_slip_violation < 1e-8
 
 
+def test_powell_integrates_no_point_twice_in_a_round(monkeypatch):
+    """Each of Powell's line searches asks again for the point it starts from: the value comes from memory."""
+    robot = make_robot("planar_2dof")
+    planner = Planner(robot, double_task(robot, 3.0, 1.0), planar_q0(robot), rtol=1e-7, atol=1e-7, max_step=0.25)
+    seen, original = [], planner._integrate
+
+    def integrate(params, *args, **kwargs):
+        if not kwargs.get("record", True):
+            seen.append((np.asarray(params, dtype=float).tobytes(), id(kwargs.get("coordinates"))))
+        return original(params, *args, **kwargs)
+
+    monkeypatch.setattr(planner, "_integrate", integrate)
+    result = planner.optimize(maxiter=1, maxfev=40, progress=False)
+    # no point twice but the start, whose V_o the search computes before Powell asks for it
+    start = (np.asarray(result.initial_parameters, dtype=float).tobytes(), id(None))
+    assert {k: seen.count(k) for k in set(seen) if seen.count(k) > 1} == {start: 2}
+    repeated = result.info["repeated_evaluations"]
+    assert repeated >= 1
+    assert result.evaluations - repeated <= len(seen) <= result.evaluations
+
+
 def _stiff_planner(robot, segments=(1, 2)):
     """Eq. (53)'s paths over 1 s per task with f = [0, 10] N, task 2 shot in segments."""
     return Planner(robot, double_task(robot, 10.0, 1.0), planar_q0(robot), segments=segments, rtol=1e-8, atol=1e-8)

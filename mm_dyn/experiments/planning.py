@@ -341,6 +341,7 @@ def run(
             "evaluations": res.evaluations,
             "iterations": res.iterations,
             "powell_rounds": res.info.get("rounds"),
+            "powell_repeated_evaluations": res.info.get("repeated_evaluations"),
             "lbfgs_linearizations": res.info.get("linearizations"),
             "lbfgs_cut_evaluations": res.info.get("cut_evaluations"),
             "failed_evaluations": res.failed_evaluations,

@@ -128,7 +128,9 @@ class PlanningResult:
             :meth:`Planner.starting_values`).
         final_cost: V_o of the optimised plan.
         evaluations: Plan evaluations spent by the search (L-BFGS: by its line searches; its
-            linearisations are counted in ``info["linearizations"]``).
+            linearisations are counted in ``info["linearizations"]``; Powell: the values it asked
+            for, of which ``info["repeated_evaluations"]`` were of a point it had asked for in
+            the same round and came from memory, without integrating the plan again).
         iterations: Powell iterations, or L-BFGS iterations that lowered V_o.
         wall_time: Seconds of the search [s].
         plan: The optimised :class:`Plan`.
@@ -141,7 +143,7 @@ class PlanningResult:
         failed_evaluations: Evaluations that hit a singular configuration or diverged (given ``penalty``).
         info: How the search started (``start``, the fit residuals of the starting arcs),
             its ``method``, ``coordinates`` and ``penalty``; Powell: each round's coordinates,
-            conditioning, costs and evaluations; L-BFGS: ``linearizations``,
+            conditioning, costs and evaluations, and ``repeated_evaluations``; L-BFGS: ``linearizations``,
             ``cut_evaluations`` (trial plans stopped at the line search's cut-off),
             ``gradient_norms`` (|∇_w V_o| per iteration), ``memory``, ``differences``.
     """

@@ -197,25 +197,35 @@ class PowellSearch:
         bar = Progress("Powell search", unit="plan", enabled=progress)
         bar.update(0, V_o=v_init)
         best_x = np.array(x0, dtype=float)
-        state = {"evals": 0, "failed": 0, "best": v_start if math.isfinite(v_start) else math.inf, "x": best_x}
+        best_v = v_start if math.isfinite(v_start) else math.inf
+        state = {"evals": 0, "failed": 0, "repeated": 0, "best": best_v, "x": best_x}
         history: list[float] = [v_init]
-        current: dict = {"coordinates": None}
+        # the round's search coordinates, and the value (and failure) of every point of this round, by its
+        # bytes: each of Powell's line searches asks again for the point it starts from
+        current: dict = {"coordinates": None, "values": {}}
 
         def objective(z: np.ndarray) -> float:
             state["evals"] += 1
-            try:
-                with np.errstate(over="ignore", invalid="ignore"):
-                    runs, _, used = self._integrate(
-                        z, record=False, cost_limit=penalty, coordinates=current["coordinates"]
-                    )
-                val = float(sum(r.cost for r in runs))
-            except MmDynError:
-                val, used = math.inf, None
-            if not math.isfinite(val):
-                state["failed"] += 1
-                val = penalty
-            elif val < state["best"]:
-                state["best"], state["x"] = val, used
+            key = np.asarray(z, dtype=float).tobytes()
+            if key in current["values"]:
+                val, failed = current["values"][key]
+                state["repeated"] += 1
+            else:
+                try:
+                    with np.errstate(over="ignore", invalid="ignore"):
+                        runs, _, used = self._integrate(
+                            z, record=False, cost_limit=penalty, coordinates=current["coordinates"]
+                        )
+                    val = float(sum(r.cost for r in runs))
+                except MmDynError:
+                    val, used = math.inf, None
+                failed = not math.isfinite(val)
+                if failed:
+                    val = penalty
+                elif val < state["best"]:
+                    state["best"], state["x"] = val, used
+                current["values"][key] = (val, failed)
+            state["failed"] += failed
             bar.update(1, V_o=state["best"])
             return val
 
@@ -229,6 +239,7 @@ class PowellSearch:
         round_info: list[dict] = []
         for _ in range(max(1, int(rounds))):
             v_before = state["best"]
+            current["values"] = {}  # the points of a round are in that round's coordinates
             options: dict = {"xtol": xtol, "ftol": ftol}
             if maxiter is not None:
                 options["maxiter"] = int(maxiter)
@@ -268,6 +279,7 @@ class PowellSearch:
                 break
         bar.close()
         info["rounds"] = round_info
+        info["repeated_evaluations"] = state["repeated"]
         return self._result(
             state["x"],
             x0,
