@@ -27,7 +27,7 @@ import numpy as np
 
 from ..exceptions import InvalidArgumentError, ShapeError, SimulationError, SingularConfigurationError
 from .esmv import SINGULAR_LIMIT, TaskSystem, orthonormal_columns
-from .integration import _DP_A, _DP_C, _DP_E, SPEED_LIMIT, _next_step, _retry_step, _trial_step
+from .integration import _DP_A, _DP_C, _DP_E, SPEED_LIMIT, _accepted_step, _next_step
 
 # Dormand-Prince 5(4) (integration's tableau): each stage's coefficients as an array, for the
 # stacked combinations Σ a_i k_i
@@ -275,27 +275,20 @@ def integrate_ensemble(
     duration = t_end - t
     h = min(max_step, 0.02 * duration, duration)
     steps = 0
+
+    def stages(h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        for j in range(1, 7):
+            Yj = Y + h * (_DP_ROWS[j] @ K[:j].reshape(j, -1)).reshape(B, size)
+            qd, Bq = f(t + _DP_C[j] * h, Yj, j)
+        return Yj, qd, Bq
+
+    def error(h: float, trial: tuple[np.ndarray, np.ndarray, np.ndarray]) -> float:
+        E = h * (_DP_ERR @ K.reshape(7, -1)).reshape(B, size)  # the embedded error estimate
+        scale = atol + rtol * np.maximum(np.abs(Y), np.abs(trial[0]))
+        return float(np.sqrt(np.mean((E / scale) ** 2, axis=1)).max())
+
     while t < t_end:
-        while True:
-            steps += 1
-            h = _trial_step(h, t, t_end, steps, max_steps)
-            err = math.inf  # no estimate until every stage of this trial is evaluated
-            try:
-                for j in range(1, 7):
-                    Yj = Y + h * (_DP_ROWS[j] @ K[:j].reshape(j, -1)).reshape(B, size)
-                    qd, Bq = f(t + _DP_C[j] * h, Yj, j)
-                ok = True
-            except (SingularConfigurationError, FloatingPointError):
-                ok = False
-            if ok:
-                E = h * (_DP_ERR @ K.reshape(7, -1)).reshape(B, size)  # the embedded error estimate
-                scale = atol + rtol * np.maximum(np.abs(Y), np.abs(Yj))
-                err = float(np.sqrt(np.mean((E / scale) ** 2, axis=1)).max())
-                if not math.isfinite(err):
-                    ok = False
-            if ok and err <= 1.0:
-                break
-            h = _retry_step(h, ok, err, t)
+        h, err, steps, (Yj, qd, Bq) = _accepted_step(stages, error, h, t, t_end, steps, max_steps)
         t = t + h if t + h < t_end else t_end
         Y = Yj  # row 7 of the tableau is the 5th-order solution (FSAL)
         if not np.isfinite(Y).all() or np.abs(qd).max() > SPEED_LIMIT:

@@ -193,12 +193,44 @@ def _trial_step(h: float, t: float, t_end: float, steps: int, max_steps: int) ->
     return t_end - t if t + 1.01 * h >= t_end else h
 
 
-def _retry_step(h: float, ok: bool, err: float, t: float) -> float:
-    """The step after a rejected one: a quarter after a failed stage, else the error's 5th root rule."""
-    h *= 0.25 if not ok else max(0.2, 0.9 * err ** (-0.2))
+def _retry_step(h: float, err: float, t: float) -> float:
+    """The step after a rejected one: a quarter after a failed trial (``err`` not finite), else the error's
+    5th root rule."""
+    h *= max(0.2, 0.9 * err ** (-0.2)) if math.isfinite(err) else 0.25
     if h < 1e-10 * max(1.0, abs(t)):
         raise SimulationError(t, "the step size underflowed: the plan meets a singular configuration")
     return h
+
+
+def _accepted_step(stages, error, h: float, t: float, t_end: float, steps: int, max_steps: int):
+    """The trial loop of the adaptive integrators: try h, shrink it after each rejection, until a trial's
+    scaled error is at most 1.
+
+    Args:
+        stages: ``stages(h)`` evaluates the trial's stages 2 to 7 from t and returns what ``error``
+            and the caller need; a SingularConfigurationError or FloatingPointError there fails the trial.
+        error: ``error(h, result)``, the trial's scaled RMS error; a non-finite one fails the trial too.
+        h, t, t_end: The step to try first, and the interval still to integrate [s].
+        steps, max_steps: Trials so far (rejections included) and the most allowed.
+
+    Returns:
+        (h, err, steps, result) of the accepted trial.
+
+    Raises:
+        SimulationError: more than ``max_steps`` trials, or a step that underflowed.
+    """
+    while True:
+        steps += 1
+        h = _trial_step(h, t, t_end, steps, max_steps)
+        try:
+            result = stages(h)
+        except (SingularConfigurationError, FloatingPointError):
+            err = math.nan
+        else:
+            err = error(h, result)
+        if err <= 1.0:  # False for NaN and inf, the failed trials
+            return h, err, steps, result
+        h = _retry_step(h, err, t)
 
 
 def _next_step(h: float, err: float, max_step: float) -> float:
@@ -304,6 +336,20 @@ def integrate_task_adaptive(
         pk.deriv(st, qq, K[j])
         return st
 
+    def stages(h: float) -> tuple[np.ndarray, Stage]:
+        for j in range(1, 7):
+            rows, column = _DP_STAGES[j]
+            yj = y + h * np.add.reduce(K[rows] * column, axis=0)
+            sj = f(t + _DP_C[j] * h, yj, j)
+        return yj, sj
+
+    def error(h: float, trial: tuple[np.ndarray, Stage]) -> float:
+        rows, column = _DP_ERROR
+        err_vec = h * np.add.reduce(K[rows, :ne] * column, axis=0)
+        scale = atol + rtol * np.maximum(np.abs(y[:ne]), np.abs(trial[0][:ne]))
+        # the RMS as np.mean computes it (the same reduction, then / count), without its Python layer
+        return math.sqrt(float(np.add.reduce((err_vec / scale) ** 2)) / ne)
+
     samples: list[tuple] = []
     s1 = f(t, y, 0)
     duration = t_end - t
@@ -314,32 +360,9 @@ def integrate_task_adaptive(
             samples.append((t, y[:n].copy(), s1.qdot, y[i_c:i_l].copy(), y[i_l:i_v].copy(), y[i_v + 1 :].copy(), s1))
         if t >= t_end:
             break
-        while True:
-            steps += 1
-            h = _trial_step(h, t, t_end, steps, max_steps)
-            err = math.inf  # no estimate until every stage of this trial is evaluated
-            try:
-                for j in range(1, 7):
-                    rows, column = _DP_STAGES[j]
-                    yj = y + h * np.add.reduce(K[rows] * column, axis=0)
-                    sj = f(t + _DP_C[j] * h, yj, j)
-                ok = True
-            except (SingularConfigurationError, FloatingPointError):
-                ok = False
-            if ok:
-                y_new = yj  # row 7 of the tableau is the 5th-order solution (FSAL)
-                rows, column = _DP_ERROR
-                err_vec = h * np.add.reduce(K[rows, :ne] * column, axis=0)
-                scale = atol + rtol * np.maximum(np.abs(y[:ne]), np.abs(y_new[:ne]))
-                # the RMS as np.mean computes it (the same reduction, then / count), without its Python layer
-                err = math.sqrt(float(np.add.reduce((err_vec / scale) ** 2)) / ne)
-                if not np.isfinite(err):
-                    ok = False
-            if ok and err <= 1.0:
-                break
-            h = _retry_step(h, ok, err, t)
+        h, err, steps, (y_new, sj) = _accepted_step(stages, error, h, t, t_end, steps, max_steps)
         t = t + h if t + h < t_end else t_end
-        y = y_new
+        y = y_new  # row 7 of the tableau is the 5th-order solution (FSAL)
         if not np.isfinite(y).all() or np.abs(sj.qdot).max() > SPEED_LIMIT:
             raise SimulationError(t, "the planned motion diverged (NaN, inf or runaway speed)")
         if y[i_v] > cost_limit:
