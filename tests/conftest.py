@@ -94,11 +94,9 @@ def random_state(robot, rng, speed: float = 1.0):
 #: The longest tests (a minute or more each on 2 cores), started first so that pytest-xdist's
 #: workers do not end with one of them running alone after the rest of the suite.
 LONGEST_FIRST = (
-    "test_planning.py::test_eq53_search_from_the_gradient_projection_start_is_within_two_percent",
-    "test_planning.py::test_eq53_search_is_within_two_percent_of_direct_transcription",
+    "test_planning.py::test_section_5_1_reproduction_both_searches_within_two_percent_of_direct_transcription",
     "test_planning.py::test_powell_beats_the_initial_solution_and_matches_direct_transcription",
     "test_planning.py::test_runs_unchanged_on_tiago",
-    "test_planning.py::test_reproduction_quick",
 )
 
 

@@ -677,58 +677,55 @@ def test_gradient_projection_keeps_the_path_and_descends_beta():
     assert best.gain == 0.5 and best.cost < zero.cost
 
 
-@pytest.fixture(scope="module")
-def eq53_transcription():
-    """Section 5.1's fine direct transcription, the independent reference of both Eq. (53) searches.
+def test_section_5_1_reproduction_both_searches_within_two_percent_of_direct_transcription(tmp_path):
+    """``mm-dyn reproduce planning`` in full: both Eq. (53) searches against the fine direct transcription.
 
-    Computed once per worker process: the two searches are the first tests of the suite, so they
-    usually run one after the other on the same worker.
+    The experiment runs Powell in node coordinates from a coarse transcription, and L-BFGS from the
+    gradient-projection start (no transcription in that search, in a second process), and the fine
+    direct transcription as their independent reference; this checks its claims, its files and its
+    plans' constraints.
     """
-    from mm_dyn.experiments.planning import SETTINGS, make_planner
+    from mm_dyn.experiments import planning
 
-    planner = make_planner()
-    initial = planner.evaluate_pseudoinverse()
-    reference = transcribe(planner, intervals=SETTINGS["transcription"]["intervals_per_task"], initial=initial)
-    assert reference.success
-    return reference
+    niceness = os.nice(0)
+    metrics = planning.run(tmp_path)
+    assert os.nice(0) == niceness  # a Python caller's process keeps its priority (only the command yields)
+    assert metrics["quick"] is False and metrics["settings"]["segments"] == [1, 6]
+    initial, reference = metrics["initial_solution"], metrics["transcription"]
+    assert reference["success"] and reference["intervals_per_task"] == [30, 30]
+    assert initial["max_path_error_m"] < 1e-6
 
+    # Powell from the coarse transcription's fitted arcs
+    powell = metrics["optimized"]
+    rel = (powell["V_o"] - reference["V_o"]) / reference["V_o"]
+    print(f"Powell {powell['V_o']:.4f} vs transcription {reference['V_o']:.4f}: {100 * rel:+.3f} %")
+    assert powell["V_o"] < initial["V_o"]
+    assert rel <= planning.AGREEMENT
+    assert powell["V_o"] <= powell["start_cost"] + 1e-9
+    assert powell["max_path_error_m"] < 1e-6 and powell["max_no_slip_violation_m_per_s"] < 1e-8
 
-def test_eq53_search_is_within_two_percent_of_direct_transcription(eq53_transcription):
-    """Section 5.1: Powell in node coordinates from a coarse transcription vs the fine transcription."""
-    from mm_dyn.experiments.planning import AGREEMENT, SETTINGS, make_planner
-
-    planner = make_planner()
-    assert planner.segments == (1, 6)
-    initial = planner.evaluate_pseudoinverse()
-    reference = eq53_transcription
-    coarse = transcribe(planner, intervals=SETTINGS["start"]["intervals_per_task"], initial=initial)
-    result = planner.optimize(start=coarse, progress=False, **SETTINGS["powell"])
-    rel = (result.final_cost - reference.cost) / reference.cost
-    print(f"Powell {result.final_cost:.4f} vs transcription {reference.cost:.4f}: {100 * rel:+.3f} %")
-    assert result.final_cost < initial.total_cost
-    assert rel <= AGREEMENT
-    assert result.final_cost <= result.start_cost + 1e-9
-    assert result.plan.max_path_error < 1e-6 and result.plan.max_no_slip_violation < 1e-8
-
-
-def test_eq53_search_from_the_gradient_projection_start_is_within_two_percent(eq53_transcription):
-    """Section 5.1 without any transcription in the search: the gradient-projection start, node coordinates."""
-    from mm_dyn.experiments.planning import AGREEMENT, SETTINGS, make_planner
-
-    planner = make_planner()
-    initial = planner.evaluate_pseudoinverse()
-    reference = eq53_transcription
-    settings = SETTINGS["generic_start"]
-    result = planner.optimize(progress=False, **settings)
-    assert result.info["start"] == "gradient-projection" and result.info["method"] == "l-bfgs"
-    assert result.success, result.message
-    rel = (result.final_cost - reference.cost) / reference.cost
-    print(f"L-BFGS {result.final_cost:.4f} vs transcription {reference.cost:.4f}: {100 * rel:+.4f} %")
-    assert rel <= AGREEMENT  # the experiment's claim
+    # L-BFGS from the gradient-projection start
+    generic = metrics["optimized_generic_start"]
+    assert generic["start"] == "gradient-projection" and generic["search_method"] == "l-bfgs"
+    assert generic["success"], generic["message"]
+    rel = (generic["V_o"] - reference["V_o"]) / reference["V_o"]
+    print(f"L-BFGS {generic['V_o']:.4f} vs transcription {reference['V_o']:.4f}: {100 * rel:+.4f} %")
+    assert rel <= planning.AGREEMENT  # the experiment's claim
     # and L-BFGS converges: it ends within the transcription's discretisation error of its optimum
     assert abs(rel) < 1e-3, rel
-    assert result.final_cost < result.start_cost < initial.total_cost
-    assert result.plan.max_path_error < 1e-6 and result.plan.max_no_slip_violation < 1e-8
+    assert generic["V_o"] < generic["start_cost"] < initial["V_o"]
+    assert generic["max_path_error_m"] < 1e-6 and generic["max_no_slip_violation_m_per_s"] < 1e-8
+
+    # the files: metrics.json as returned, both figures
+    saved = json.loads((tmp_path / "metrics.json").read_text())
+    assert saved["initial_solution"]["V_o"] == pytest.approx(initial["V_o"])
+    assert saved["optimized_generic_start"]["V_o"] == pytest.approx(generic["V_o"])
+    for f in ("fig3_motion.png", "fig4_torque.png"):
+        assert (tmp_path / f).stat().st_size > 10_000
+    robot = make_robot("planar_2dof")
+    q = np.zeros(robot.n)
+    q[robot.kinematic_indices] = list(metrics["q0"].values())
+    assert np.allclose(robot.end_effector_position(q)[:2], EQ53_START, atol=1e-12)
 
 
 def test_runs_unchanged_on_an_omnidirectional_platform():
@@ -836,26 +833,6 @@ def test_task_derivatives_by_finite_differences():
         assert np.allclose(x, [np.sin(t), t**3])
         assert np.allclose(v, [np.cos(t), 3 * t**2], atol=1e-7)
         assert np.allclose(a, [-np.sin(t), 6 * t], atol=1e-5)
-
-
-def test_reproduction_quick(tmp_path):
-    from mm_dyn.experiments import planning
-
-    niceness = os.nice(0)
-    metrics = planning.run(tmp_path, quick=True)
-    assert os.nice(0) == niceness  # a Python caller's process keeps its priority (only the command yields)
-    saved = json.loads((tmp_path / "metrics.json").read_text())
-    assert saved["initial_solution"]["V_o"] == pytest.approx(metrics["initial_solution"]["V_o"])
-    for f in ("fig3_motion.png", "fig4_torque.png"):
-        assert (tmp_path / f).stat().st_size > 10_000
-    assert metrics["optimized"]["V_o"] <= metrics["initial_solution"]["V_o"]
-    assert metrics["initial_solution"]["max_path_error_m"] < 1e-6
-    assert metrics["optimized"]["max_no_slip_violation_m_per_s"] < 1e-8
-    q0 = metrics["q0"]
-    robot = make_robot("planar_2dof")
-    q = np.zeros(robot.n)
-    q[robot.kinematic_indices] = list(q0.values())
-    assert np.allclose(robot.end_effector_position(q)[:2], EQ53_START, atol=1e-12)
 
 
 # -- the right-hand side's shortcuts -------------------------------------------------------------------------

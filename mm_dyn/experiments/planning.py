@@ -345,6 +345,7 @@ def run(
             "lbfgs_linearizations": res.info.get("linearizations"),
             "lbfgs_cut_evaluations": res.info.get("cut_evaluations"),
             "failed_evaluations": res.failed_evaluations,
+            "success": res.success,
             "message": res.message,
             "search_wall_time_s": wall,
             "parameters": res.parameters.tolist(),
