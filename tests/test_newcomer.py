@@ -21,6 +21,7 @@ of every step and the longest stretch of the main job without output.
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import shutil
@@ -155,6 +156,12 @@ def test_newcomer_path(tmp_path):
             assert (out_dir / name / "metrics.json").is_file(), f"`{install_cmd}` wrote no {name}/metrics.json"
     assert (out_dir / "check" / "model_checks.json").is_file()
     assert "all done in" in out
+    # the planning experiment ran its L-BFGS search in a second process here (the suite runs it in one):
+    # its plan, re-evaluated from the parameters that process sent back, keeps Section 5.1's claim
+    planning = json.loads((out_dir / "planning" / "metrics.json").read_text())
+    generic, reference = planning["optimized_generic_start"], planning["transcription"]["V_o"]
+    assert generic["success"] and abs(generic["V_o"] - reference) / reference < 1e-3, generic["message"]
+    assert generic["max_path_error_m"] < 1e-6 and generic["max_no_slip_violation_m_per_s"] < 1e-8
     # the main job's silence, from its first line on (pip's own install phase before it is not ours)
     reproduce_silence = _longest_silence(stamped, "parallel processes")
 

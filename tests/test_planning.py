@@ -681,14 +681,16 @@ def test_section_5_1_reproduction_both_searches_within_two_percent_of_direct_tra
     """``mm-dyn reproduce planning`` in full: both Eq. (53) searches against the fine direct transcription.
 
     The experiment runs Powell in node coordinates from a coarse transcription, and L-BFGS from the
-    gradient-projection start (no transcription in that search, in a second process), and the fine
-    direct transcription as their independent reference; this checks its claims, its files and its
-    plans' constraints.
+    gradient-projection start (no transcription in that search), and the fine direct transcription as
+    their independent reference; this checks its claims, its files and its plans' constraints. The
+    searches run one after the other in this process (``parallel=False``): beside the suite's other
+    worker, a second process for L-BFGS took 79 s and 84 s of CPU against 63 s and 63 s, for the same
+    numbers. (The command line's run, with the second process, is the newcomer check's main job.)
     """
     from mm_dyn.experiments import planning
 
     niceness = os.nice(0)
-    metrics = planning.run(tmp_path)
+    metrics = planning.run(tmp_path, parallel=False)
     assert os.nice(0) == niceness  # a Python caller's process keeps its priority (only the command yields)
     assert metrics["quick"] is False and metrics["settings"]["segments"] == [1, 6]
     initial, reference = metrics["initial_solution"], metrics["transcription"]
