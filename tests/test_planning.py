@@ -684,8 +684,8 @@ def test_section_5_1_reproduction_both_searches_within_two_percent_of_direct_tra
     gradient-projection start (no transcription in that search), and the fine direct transcription as
     their independent reference; this checks its claims, its files and its plans' constraints. The
     searches run one after the other in this process (``parallel=False``): beside the suite's other
-    worker, a second process for L-BFGS took 79 s and 84 s of CPU against 63 s and 63 s, for the same
-    numbers. (The command line's run, with the second process, is the newcomer check's main job.)
+    worker, a second process for L-BFGS made the run take 79 s (84 s of CPU) against 63 s (63 s), for
+    the same numbers. (The command line's run, with the second process, is the newcomer check's main job.)
     """
     from mm_dyn.experiments import planning
 
