@@ -37,7 +37,7 @@ from ..simulation import simulate
 from . import planning as plan_exp
 from . import sliding_mode as sm_exp
 from . import two_step as ts_exp
-from ._report import format_table, pyplot, rms, torque_metrics, vmax, write_metrics
+from ._report import format_table, pyplot, rms, save_figure, torque_metrics, vmax, write_metrics
 
 #: Choices of this experiment (written to metrics.json as "settings").
 SETTINGS: dict = {
@@ -373,10 +373,7 @@ def _figure(title: str, trajs: dict, names: list[str], path: Path, labels: dict)
         a.set_xlabel("t [s]")
         a.set_ylabel("|τ| [N·m]")
         a.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=90)
 
 
 def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:

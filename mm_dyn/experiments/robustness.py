@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from ..studies import StudySpec, run_study, write_report
-from ._report import claim, format_table, print_claims, pyplot, write_metrics
+from ._report import claim, format_table, print_claims, pyplot, save_figure, write_metrics
 from .sliding_mode import SETTINGS as SM_SETTINGS
 
 #: Choices of the Monte-Carlo (written to metrics.json as "settings").
@@ -161,11 +161,7 @@ def _figure(inside, outside, box: float, out_dir: Path) -> str:
     ax[1].set_ylabel("ratio CT / SM [-]")
     ax[1].set_title("ratio against the largest parameter deviation")
     ax[1].legend(fontsize=7)
-    fig.tight_layout()
-    path = out_dir / "robustness_ratio.png"
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path.name
+    return save_figure(fig, out_dir / "robustness_ratio.png", dpi=100).name
 
 
 def run(

@@ -48,7 +48,7 @@ def write_report(df, out_dir: str | Path, *, title: str = "study", metrics=REPOR
         title: Figure title.
         metrics: (column, label) pairs to draw.
     """
-    from ..experiments._report import pyplot
+    from ..experiments._report import pyplot, save_figure
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -71,9 +71,7 @@ def write_report(df, out_dir: str | Path, *, title: str = "study", metrics=REPOR
             a.set_title(f"{r}", fontsize=9)
             a.legend(fontsize=7)
     fig.suptitle(f"{title}: empirical CDFs per controller")
-    fig.tight_layout()
-    fig.savefig(out / "ecdf.png", dpi=90)
-    plt.close(fig)
+    save_figure(fig, out / "ecdf.png", dpi=90)
     fig, axes = plt.subplots(len(refs), len(metrics), figsize=(4 * len(metrics), 3.2 * len(refs)), squeeze=False)
     for i, r in enumerate(refs):
         for j, (m, lab) in enumerate(metrics):
@@ -86,9 +84,7 @@ def write_report(df, out_dir: str | Path, *, title: str = "study", metrics=REPOR
             a.set_title(r, fontsize=9)
             a.tick_params(axis="x", labelsize=7)
     fig.suptitle(f"{title}: distributions per controller")
-    fig.tight_layout()
-    fig.savefig(out / "boxplots.png", dpi=90)
-    plt.close(fig)
+    save_figure(fig, out / "boxplots.png", dpi=90)
     worst_cases(df).to_csv(out / "worst_cases.csv", index=False)
     return ["ecdf.png", "boxplots.png", "worst_cases.csv"]
 
