@@ -91,8 +91,9 @@ def random_state(robot, rng, speed: float = 1.0):
     return q, v, tau
 
 
-#: The longest tests (a minute or more each on 2 cores), started first so that pytest-xdist's
-#: workers do not end with one of them running alone after the rest of the suite.
+#: Long planning tests (the Section 5.1 reproduction about a minute on 2 cores, the others 5-25 s),
+#: started first so that pytest-xdist's workers do not end with one of them running alone after the
+#: rest of the suite.
 LONGEST_FIRST = (
     "test_planning.py::test_section_5_1_reproduction_both_searches_within_two_percent_of_direct_transcription",
     "test_planning.py::test_powell_beats_the_initial_solution_and_matches_direct_transcription",

@@ -158,8 +158,8 @@ def save_figure(fig, path: Path, dpi: int = 110) -> Path:
 
     The subplot parameters come from ``TightLayoutEngine().execute(fig)``, which sets them without
     leaving a layout engine on the figure. ``Figure.tight_layout`` leaves a placeholder engine, and with
-    any engine ``savefig`` lays the whole figure out once more before drawing it: 30-40 % of the save,
-    for the same PNG bytes.
+    any engine ``savefig`` lays the whole figure out once more before drawing it, for the same PNG bytes
+    (29-42 % of the save of a 2×3 semilog figure; 10-15 % over the quick experiments' figures).
     """
     from matplotlib.layout_engine import TightLayoutEngine
 
