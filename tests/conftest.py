@@ -101,11 +101,23 @@ LONGEST_FIRST = (
 )
 
 
+#: Tests that mostly wait (headless Chromium drawing a page, a stand-in browser stopped at its time
+#: limit): 6-9 s and 2-3 s each with a core idle. Started after the long ones rather than last (their
+#: place in collection order), where the other worker may have finished and both cores would idle.
+WAITING_EARLY = (
+    "test_viz.py::test_exported_animation_is_drawn_by_chromium",
+    "test_viz.py::test_screenshot_kills_a_hung_browser_and_tries_again",
+)
+
+
 def pytest_collection_modifyitems(config, items):
+    early = LONGEST_FIRST + WAITING_EARLY
+
     def rank(item) -> int:
-        for k, name in enumerate(LONGEST_FIRST):
-            if item.nodeid.endswith(name):
+        function = item.nodeid.split("[", 1)[0]  # parametrized tests: every parameter set
+        for k, name in enumerate(early):
+            if function.endswith(name):
                 return k
-        return len(LONGEST_FIRST)
+        return len(early)
 
     items.sort(key=rank)  # stable: the others keep their order

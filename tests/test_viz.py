@@ -273,12 +273,12 @@ def test_screenshot_kills_a_hung_browser_and_tries_again(hangs, finishes, tmp_pa
     page.write_text("<html></html>")
     start = time.monotonic()
     if finishes:
-        png = viz.screenshot(page, tmp_path / "shot.png", browser=str(fake), timeout_s=1.0, attempts=3)
+        png = viz.screenshot(page, tmp_path / "shot.png", browser=str(fake), timeout_s=0.5, attempts=3)
         assert png.read_text() == "png"
     else:
         with pytest.raises(viz.ViewerError, match="in any of 3 attempts"):
-            viz.screenshot(page, tmp_path / "shot.png", browser=str(fake), timeout_s=1.0, attempts=3)
-    assert time.monotonic() - start < 30.0  # each hung start was stopped at its 1 s limit, not at its 300 s sleep
+            viz.screenshot(page, tmp_path / "shot.png", browser=str(fake), timeout_s=0.5, attempts=3)
+    assert time.monotonic() - start < 30.0  # each hung start was stopped at its 0.5 s limit, not at its 300 s sleep
     assert int((tmp_path / "chromium.count").read_text()) == min(hangs + 1, 3)
     children = [int(pid) for pid in (tmp_path / "chromium.children").read_text().split()]
     assert len(children) == min(hangs, 3)
