@@ -18,7 +18,7 @@ import timeit
 import numpy as np
 
 import mm_dyn
-from controllers import (
+from mm_dyn.controllers import (
     Circle,
     ComputedTorqueController,
     FrameInPlatform,

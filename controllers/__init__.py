@@ -4,15 +4,15 @@
 - :class:`LinearizingDecouplingController`: input-output linearizing-decoupling, Eq. (33)-(38);
 - :class:`TwoStepController`: the two-step decoupling of a differential drive, Eq. (55)-(65);
 - :class:`SlidingModeController`: robust sliding mode, Eq. (39)-(46);
-- the reference interface (:mod:`controllers.reference`), its shapes (:mod:`controllers.references`)
-  and outputs (:mod:`controllers.outputs`).
+- the reference interface (:mod:`mm_dyn.controllers.reference`), its shapes (:mod:`mm_dyn.controllers.references`)
+  and outputs (:mod:`mm_dyn.controllers.outputs`).
 
 Every controller takes the robot it believes in (which may differ from the plant), a
 ``model="full" | "no_coupling" | "decoupled"`` switch, its gains and a reference::
 
     import numpy as np
     import mm_dyn
-    from controllers import ComputedTorqueController, Ramp, SmoothStart, Stack, StraightLine
+    from mm_dyn.controllers import ComputedTorqueController, Ramp, SmoothStart, Stack, StraightLine
 
     plant, est = mm_dyn.load("omni_3dof_real"), mm_dyn.load("omni_3dof")
     ref = SmoothStart(Stack([StraightLine([0, 0], [0.1, 0]), Ramp(0, 0.0175), Ramp(0, 0.1),

@@ -33,7 +33,7 @@ class ComputedTorqueController(Controller):
     Args:
         robot: The controller's model of the plant (an omnidirectional mobile manipulator).
         reference: Desired q_d(t) of the nv coordinates q[robot.independent_indices]
-            (``robot.reduced_velocity_names``), a :class:`~controllers.references.Reference`
+            (``robot.reduced_velocity_names``), a :class:`~mm_dyn.controllers.references.Reference`
             of dimension nv, or a constant array.
         lam: λ > 0 [1/s]: a scalar, a vector of nv, or an nv×nv symmetric positive definite Λ.
         model: ``"full"``, ``"no_coupling"`` or ``"decoupled"``: the K and C used in (29).

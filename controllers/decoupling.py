@@ -1,6 +1,6 @@
 """Input-output linearizing-decoupling control on the state-space model, Eq. (33)-(38).
 
-For outputs y = c(x) of the configuration (:mod:`controllers.outputs`) on the
+For outputs y = c(x) of the configuration (:mod:`mm_dyn.controllers.outputs`) on the
 state-space model (12) x' = a(x) + B(x) τ, x = [q; v], each output y_i is
 differentiated until τ appears (Eq. 35): y_i and y_i' = H_i F v do not depend on τ,
 and
@@ -130,7 +130,7 @@ class DecouplingTerms:
     """The terms of Eq. (35)-(36) at one state.
 
     Attributes:
-        outputs: y, y', H, Ḣq' (:class:`~controllers.outputs.OutputTerms`).
+        outputs: y, y', H, Ḣq' (:class:`~mm_dyn.controllers.outputs.OutputTerms`).
         c_star: c*(x), the drift of y'', shape (m,).
         M_star: M*(x) = H F K⁻¹ S, the decoupling matrix, shape (m, nu).
         relative_degree: ν_i, shape (m,) (2 for outputs of the configuration).

@@ -2,7 +2,7 @@
 
 A :class:`Reference` gives the desired position r, velocity r' and acceleration r'' at a
 time t [s], at one time (arrays of shape (d,)) or at N times (arrays of shape (N, d)).
-The shapes (lines, circles, ramps, ...) are in :mod:`controllers.references`.
+The shapes (lines, circles, ramps, ...) are in :mod:`mm_dyn.controllers.references`.
 """
 
 from __future__ import annotations
@@ -109,7 +109,7 @@ class Reference(ABC):
         return p[0], v[0], a[0]
 
     def _at_values(self, t: float) -> tuple[list[float], list[float], list[float]]:
-        """:meth:`_at` as three lists of floats, the form a :class:`~controllers.references.Stack` joins."""
+        """:meth:`_at` as three lists of floats, the form a :class:`~mm_dyn.controllers.references.Stack` joins."""
         p, v, a = self._at(t)
         return p.tolist(), v.tolist(), a.tolist()
 

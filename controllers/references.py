@@ -13,14 +13,14 @@ Eq. 31 and 40; y_d, y_d', y_d'' of an output). The elementary shapes are
 
 and :class:`Stack` composes them per coordinate or per output, in order::
 
-    from controllers.references import Circle, Ramp, Stack
+    from mm_dyn.controllers.references import Circle, Ramp, Stack
     q_d = Stack([Circle((0, 0), 0.5, 0.1), Ramp(0.0, np.deg2rad(1)), Ramp(0.2, 0.05)])
     sample = q_d.evaluate(1.5)        # ReferenceSample(position, velocity, acceleration), each (4,)
     path = q_d.position(np.linspace(0, 10, 101))   # (101, 4)
 
 Every ``evaluate``/``position``/``velocity``/``acceleration`` accepts a scalar
 time (arrays of shape (d,) come back) or a 1-D array of N times (arrays of shape
-(N, d)); the interface itself, :class:`Reference`, is in :mod:`controllers.reference`.
+(N, d)); the interface itself, :class:`Reference`, is in :mod:`mm_dyn.controllers.reference`.
 """
 
 from __future__ import annotations

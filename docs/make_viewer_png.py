@@ -25,7 +25,7 @@ HERE = Path(__file__).resolve().parent
 
 def tiago_motion(t_final: float = 3.0):
     """TIAGo, its trajectory and the set point's reference path (M, 2) [m]."""
-    from controllers import Circle, JointPosition, LinearizingDecouplingController, PlatformPoint, Ramp, Stack
+    from mm_dyn.controllers import Circle, JointPosition, LinearizingDecouplingController, PlatformPoint, Ramp, Stack
 
     path, dirs = mm_dyn.example_robot_data_urdf("tiago")
     tiago = mm_dyn.load(

@@ -46,7 +46,7 @@ import numpy as np
 import matplotlib.pyplot as plt
 import mm_dyn
 from mm_dyn.experiments import sliding_mode
-from controllers import ComputedTorqueController, SlidingModeController
+from mm_dyn.controllers import ComputedTorqueController, SlidingModeController
 
 settings = sliding_mode.SETTINGS
 plant, estimate = mm_dyn.load(settings["plant"]), mm_dyn.load(settings["controller_model"])

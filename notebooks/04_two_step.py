@@ -44,7 +44,7 @@ from IPython.display import IFrame
 import mm_dyn
 from mm_dyn import viz
 from mm_dyn.experiments import two_step
-from controllers import TwoStepController
+from mm_dyn.controllers import TwoStepController
 
 robot = mm_dyn.load("planar_2dof")
 geo = two_step.geometry(robot)

@@ -29,7 +29,7 @@ import matplotlib.pyplot as plt
 from IPython.display import IFrame
 import mm_dyn
 from mm_dyn import viz
-from controllers import (ComputedTorqueController, LinearizingDecouplingController, JointPosition, PlatformPoint,
+from mm_dyn.controllers import (ComputedTorqueController, LinearizingDecouplingController, JointPosition, PlatformPoint,
                          Circle, Ramp, Stack, StraightLine)
 
 path, dirs = mm_dyn.example_robot_data_urdf("tiago")

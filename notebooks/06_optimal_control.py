@@ -120,10 +120,10 @@ plt.show()
 # Each 20 ms the controller re-solves a 1 s horizon (50 Euler nodes) from the measured state,
 # warm-started from the previous solution, with one box-FDDP iteration. References are
 # callables of time, evaluated at each node's time; here a circle of radius 0.5 m started
-# from rest (`controllers.SmoothStart`).
+# from rest (`mm_dyn.controllers.SmoothStart`).
 
 # %%
-from controllers import Circle, SmoothStart
+from mm_dyn.controllers import Circle, SmoothStart
 
 robot = mm_dyn.load("planar_2dof")
 p0 = robot.end_effector_position(q0)[:2]

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import mm_dyn
-from controllers import (
+from mm_dyn.controllers import (
     Circle,
     ComputedTorqueController,
     Constant,
@@ -27,7 +27,7 @@ from controllers import (
     TwoStepController,
     arm_target,
 )
-from controllers._model import ReferenceDynamics, dynamic_parameters, variant_matrices
+from mm_dyn.controllers._model import ReferenceDynamics, dynamic_parameters, variant_matrices
 from mm_dyn.exceptions import (
     FrameNotFoundError,
     InvalidArgumentError,
@@ -549,7 +549,7 @@ def test_two_step_on_tiago_with_extra_outputs():
 
 
 def test_solve_inputs_is_the_exact_or_least_norm_solution_and_names_a_singular_map():
-    from controllers.base import solve_inputs
+    from mm_dyn.controllers.base import solve_inputs
 
     rng = np.random.default_rng(3)
     S = rng.standard_normal((6, 6))

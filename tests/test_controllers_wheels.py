@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import mm_dyn
-from controllers import (
+from mm_dyn.controllers import (
     ComputedTorqueController,
     Constant,
     ControlLawNotApplicableError,
@@ -16,7 +16,7 @@ from controllers import (
     StraightLine,
     TwoStepController,
 )
-from controllers.references import Circle, SmoothStart
+from mm_dyn.controllers.references import Circle, SmoothStart
 
 from .test_controllers import planar_setup
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from controllers.references import (
+from mm_dyn.controllers.references import (
     Circle,
     Constant,
     FunctionReference,

@@ -209,7 +209,7 @@ def test_conditions_change_the_plant_as_stated():
 
 def test_record_equals_a_direct_simulation():
     """run_one against the same run assembled by hand from the sliding-mode experiment's pieces."""
-    from controllers import SlidingModeController
+    from mm_dyn.controllers import SlidingModeController
     from mm_dyn.experiments.sliding_mode import make_references, sliding_mode_settings
 
     spec = spec_with(samples=2)

@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from controllers import SlidingModeController, TwoStepController
+from mm_dyn.controllers import SlidingModeController, TwoStepController
 
 from ..optimal_control import FramePositionCost, MPCController, StateCost, TorqueRegularization, VelocityRegularization
 from ..robot import load

@@ -3,8 +3,8 @@
 Plant: ``omni_3dof_real`` (Table 2, the "real" parameters). Both controllers believe in
 ``omni_3dof`` (Table 1, the estimates) with the same Λ = λI:
 
-- :class:`controllers.ComputedTorqueController` (Eq. 29-31), exact only for a perfect model;
-- :class:`controllers.SlidingModeController` (Eq. 39-46) with k from bound (45) for a
+- :class:`mm_dyn.controllers.ComputedTorqueController` (Eq. 29-31), exact only for a perfect model;
+- :class:`mm_dyn.controllers.SlidingModeController` (Eq. 39-46) with k from bound (45) for a
   stated relative uncertainty of every parameter (Table 2 lies inside it) and a
   boundary layer Φ against chattering.
 
@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from controllers import (
+from mm_dyn.controllers import (
     Circle,
     ComputedTorqueController,
     ParameterUncertainty,

@@ -1,6 +1,6 @@
 """Section 5.3: two-step feedback-linearizing decoupling of the planar mobile manipulator (Fig. 2, Fig. 6).
 
-Plant: ``planar_2dof`` with its full dynamics. Controller: :class:`controllers.TwoStepController`
+Plant: ``planar_2dof`` with its full dynamics. Controller: :class:`mm_dyn.controllers.TwoStepController`
 (Eq. 55-65) whose step 1 uses the ``"full"``, ``"no_coupling"`` or ``"decoupled"`` model.
 Outputs: the set point p_s of the preferred configuration in the world (Eq. 56-57) and the
 arm's end point in the platform frame (Eq. 55). Three tasks (the paper's list):
@@ -24,8 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from controllers import Circle, Oscillation, SmoothStart, Stack, StraightLine, TwoStepController
-from controllers.two_step import arm_target
+from mm_dyn.controllers import Circle, Oscillation, SmoothStart, Stack, StraightLine, TwoStepController
+from mm_dyn.controllers.two_step import arm_target
 
 from ..progress import step
 from ..robot import load

@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from controllers.base import Controller, as_state
+from mm_dyn.controllers.base import Controller, as_state
 
 from .._validation import as_positive
 from ..exceptions import InvalidArgumentError

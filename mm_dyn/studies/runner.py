@@ -51,7 +51,7 @@ def build_controller(cspec, est, ref):
     Sliding mode takes its η and boundary layer from the rules of
     :func:`mm_dyn.experiments.sliding_mode.sliding_mode_settings`, evaluated at rest on the reference.
     """
-    from controllers import ComputedTorqueController, SlidingModeController
+    from mm_dyn.controllers import ComputedTorqueController, SlidingModeController
 
     from ..experiments.sliding_mode import SETTINGS, sliding_mode_settings
 
