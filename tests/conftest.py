@@ -91,9 +91,9 @@ def random_state(robot, rng, speed: float = 1.0):
     return q, v, tau
 
 
-#: Long planning tests (the Section 5.1 reproduction about a minute on 2 cores, the others 5-25 s),
-#: started first so that pytest-xdist's workers do not end with one of them running alone after the
-#: rest of the suite.
+#: Long planning tests (the Section 5.1 reproduction 30-65 s, the others 3-25 s), started first so that
+#: pytest-xdist's workers do not end with one of them running alone after the rest of the suite. The
+#: first two are in the slow selection (`-m slow`), where the order counts as much.
 LONGEST_FIRST = (
     "test_planning.py::test_section_5_1_reproduction_both_searches_within_two_percent_of_direct_transcription",
     "test_planning.py::test_powell_beats_the_initial_solution_and_matches_direct_transcription",

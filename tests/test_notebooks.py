@@ -57,6 +57,7 @@ def test_notebook_is_paired_with_its_source(name):
     assert paired.metadata.get("jupytext", {}).get("formats") == "ipynb,py:percent"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", SOURCES)
 def test_notebook_executes_with_figures(name, kernel_env, tmp_path, monkeypatch):
     nb = jupytext.read(NOTEBOOK_DIR / name)

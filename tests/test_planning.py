@@ -287,6 +287,7 @@ def test_rk4_and_adaptive_integration_agree(rng):
     assert rk4 == pytest.approx(adaptive, rel=1e-9)
 
 
+@pytest.mark.slow
 def test_powell_beats_the_initial_solution_and_matches_direct_transcription():
     """Eq. (53)'s double task shortened to 1 s per task, f = [0, 3] N (well conditioned for single shooting)."""
     robot = make_robot("planar_2dof")
@@ -432,6 +433,7 @@ def test_linearization_reuses_the_runs_of_the_plan_it_is_given(rng, shared_steps
         NodeCoordinates.linearize(planner, used, runs=runs[:1])
 
 
+@pytest.mark.slow
 def test_lbfgs_reaches_the_transcription_optimum():
     """L-BFGS in node coordinates from a coarse transcription against an independent fine one."""
     robot = make_robot("planar_2dof")
@@ -677,6 +679,7 @@ def test_gradient_projection_keeps_the_path_and_descends_beta():
     assert best.gain == 0.5 and best.cost < zero.cost
 
 
+@pytest.mark.slow
 def test_section_5_1_reproduction_both_searches_within_two_percent_of_direct_transcription(tmp_path):
     """``mm-dyn reproduce planning`` in full: both Eq. (53) searches against the fine direct transcription.
 

@@ -26,6 +26,9 @@ from .conftest import default_sigint
 
 distributed = pytest.importorskip("distributed")
 
+#: a scheduler and workers as processes: seconds each, in the slow selection (`python -m pytest -m slow`)
+pytestmark = pytest.mark.slow
+
 STUDY = {
     "name": "dask",
     "plant": {"robot": "omni_3dof"},
