@@ -22,7 +22,8 @@ import mm_dyn
 
 
 def robots():
-    for name in ("planar_2dof", "omni_3dof", "omni_3dof_real", "mecanum_5dof", "caster_2dof"):
+    names = ("planar_2dof", "omni_3dof", "omni_3dof_real", "mecanum_5dof", "caster_2dof")
+    for name in (*names, "car_2dof", "swerve_2dof", "pr2_base_2dof"):
         yield name, mm_dyn.load(name)
     path, dirs = mm_dyn.example_robot_data_urdf("tiago")
     yield (
@@ -120,6 +121,7 @@ def main() -> None:
     print("tiago_pro: mecanum wheels, mimic grippers; tiago_dual: suspension and hands locked, four passive casters")
     print("RK4 steps/s: plant only, zero input, 4 forward-dynamics calls per step")
     derivatives(args.number, rng)
+    ground_forces_cost(args.number, rng)
 
 
 _aba_derivatives = pin.computeABADerivatives
@@ -151,5 +153,42 @@ def derivatives(number: int, rng) -> None:
     print("\nratio = forward_dynamics_derivatives / pin.computeABADerivatives (targets: planar_2dof <= 4, tiago <= 3)")
 
 
+def ground_forces_cost(number: int, rng, names=("planar_2dof", "mecanum_5dof", "caster_2dof", "tiago")) -> None:
+    """µs per call of ``ground_forces`` (forces, ZMP, utilisation) beside ``forward_dynamics``, alternating.
+
+    Also the call with every stability measure read (support polygon, tip-over margin,
+    force-angle measure), which the result computes on first access.
+    """
+    header = f"{'robot':<16}{'contacts':>9}{'fwd_dyn':>10}{'ground':>10}{'ratio':>7}{'+measures':>11}{'ratio':>7}"
+    print("\nground_forces beside forward_dynamics, µs per call (best burst, alternating), same state")
+    print(header)
+    print("-" * len(header))
+
+    def with_measures(r, a, b, t):
+        g = r.ground_forces(a, b, t)
+        return g.tip_over_margin, g.force_angle_measure, g.max_utilisation
+
+    for name, robot in robots():
+        if name not in names:
+            continue
+        q = robot.random_configuration(rng)
+        v = rng.normal(size=robot.nv)
+        tau = rng.normal(size=robot.nu)
+        fd = lambda r=robot, a=q, b=v, t=tau: r.forward_dynamics(a, b, t)  # noqa: E731
+        gf = lambda r=robot, a=q, b=v, t=tau: r.ground_forces(a, b, t)  # noqa: E731
+        gm = lambda r=robot, a=q, b=v, t=tau: with_measures(r, a, b, t)  # noqa: E731
+        t_fd, t_gf = paired_us(fd, gf, number)
+        t_fd2, t_gm = paired_us(fd, gm, max(number // 5, 100))
+        m = len(robot.contacts())
+        print(f"{name:<16}{m:>9}{t_fd:>10.2f}{t_gf:>10.2f}{t_gf / t_fd:>7.2f}{t_gm:>11.2f}{t_gm / t_fd2:>7.2f}")
+    print("ratio = ground_forces / forward_dynamics (target: planar_2dof and tiago <= 2)")
+
+
 if __name__ == "__main__":
-    main()
+    import sys
+
+    if "--ground" in sys.argv:  # this section alone: python benchmarks/bench_dynamics.py --ground
+        sys.argv.remove("--ground")
+        ground_forces_cost(5000, np.random.default_rng(0))
+    else:
+        main()

@@ -12,22 +12,26 @@ controller::
 
 from .bundled import bundled_robots, example_robot_data_urdf, urdf_directory
 from .constraints import MimicJoint, PlatformConstraint, ResolvedCaster, ResolvedWheel
+from .contact import Contact, GroundForces
 from .derivatives import (
     DerivativesNotAvailableError,
     ForwardDynamicsDerivatives,
     InverseDynamicsDerivatives,
     Linearization,
 )
+from .description import Description, read_description
 from .dynamics import MODEL_VARIANTS, PartitionedDynamics, ReducedDynamics
 from .exceptions import (
     CostLimitError,
     ExperimentError,
     FrameNotFoundError,
+    InconsistentSteeringError,
     InvalidArgumentError,
     JointNotFoundError,
     MmDynError,
     ModelVariantError,
     NonFiniteError,
+    PackageNotFoundError,
     PlatformError,
     ShapeError,
     SimulationError,
@@ -35,23 +39,31 @@ from .exceptions import (
     UnknownRobotError,
     URDFError,
     WheelError,
+    XacroError,
 )
 from .loading import compose, load
-from .platforms import Caster, DifferentialDrive, Mecanum, Omnidirectional, Platform, Wheel
+from .platforms import Caster, DifferentialDrive, Mecanum, Omnidirectional, Platform, SteeredWheel, Wheel
 from .robot import MobileManipulator
 from .simulation import Trajectory, simulate
+from .skid_steer import SkidSteer
+from .steered_platforms import CarLike, SteeredPlatform, Swerve
 
 __version__ = "0.1.0"
 
 __all__ = [
     "MODEL_VARIANTS",
+    "CarLike",
     "Caster",
+    "Contact",
     "CostLimitError",
     "DerivativesNotAvailableError",
+    "Description",
     "DifferentialDrive",
     "ExperimentError",
     "ForwardDynamicsDerivatives",
     "FrameNotFoundError",
+    "GroundForces",
+    "InconsistentSteeringError",
     "InvalidArgumentError",
     "InverseDynamicsDerivatives",
     "JointNotFoundError",
@@ -63,6 +75,7 @@ __all__ = [
     "ModelVariantError",
     "NonFiniteError",
     "Omnidirectional",
+    "PackageNotFoundError",
     "PartitionedDynamics",
     "Platform",
     "PlatformConstraint",
@@ -73,16 +86,22 @@ __all__ = [
     "ShapeError",
     "SimulationError",
     "SingularConfigurationError",
+    "SkidSteer",
+    "SteeredPlatform",
+    "SteeredWheel",
+    "Swerve",
     "Trajectory",
     "URDFError",
     "UnknownRobotError",
     "Wheel",
     "WheelError",
+    "XacroError",
     "__version__",
     "bundled_robots",
     "compose",
     "example_robot_data_urdf",
     "load",
+    "read_description",
     "simulate",
     "urdf_directory",
 ]

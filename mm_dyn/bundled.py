@@ -13,7 +13,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .exceptions import UnknownRobotError, URDFError
-from .platforms import Caster, DifferentialDrive, Mecanum, Omnidirectional, Platform
+from .platforms import Caster, DifferentialDrive, Mecanum, Omnidirectional, Platform, SteeredWheel
+from .steered_platforms import CarLike, Swerve
 
 
 @dataclass(frozen=True)
@@ -23,6 +24,8 @@ class _Bundled:
     end_effector: str
     description: str
     passive_joints: tuple[str, ...] = field(default_factory=tuple)
+    #: support points (platform-frame (x, y) [m] or frame names) that carry load but no traction
+    support_points: tuple = field(default_factory=tuple)
 
 
 BUNDLED: dict[str, _Bundled] = {
@@ -31,6 +34,9 @@ BUNDLED: dict[str, _Bundled] = {
         DifferentialDrive("left_wheel_joint", "right_wheel_joint"),
         "tool",
         "differential-drive platform and planar 2-link arm (paper Fig. 2)",
+        # two ball casters under the chassis' front and rear (its 0.6 m length), which a two-wheel
+        # platform needs to stand: they carry load, no traction
+        support_points=((0.25, 0.0), (-0.25, 0.0)),
     ),
     "omni_3dof": _Bundled(
         "omni_3dof.urdf",
@@ -73,6 +79,36 @@ BUNDLED: dict[str, _Bundled] = {
         ),
         "tool",
         "the planar_2dof robot on two passive castor wheels (front and rear, trail 0.03 m)",
+    ),
+    "car_2dof": _Bundled(
+        "car_2dof.urdf",
+        CarLike(
+            "rear_left_wheel_joint",
+            "rear_right_wheel_joint",
+            SteeredWheel(steer="front_left_steer_joint", wheel="front_left_wheel_joint"),
+            SteeredWheel(steer="front_right_steer_joint", wheel="front_right_wheel_joint"),
+        ),
+        "tool",
+        "car-like (Ackermann) base, class (1,1): fixed rear axle, two steered front wheels, planar 2-link arm",
+    ),
+    "swerve_2dof": _Bundled(
+        "swerve_2dof.urdf",
+        Swerve([SteeredWheel(steer=f"{m}_steer_joint", wheel=f"{m}_wheel_joint") for m in ("fl", "fr", "rl", "rr")]),
+        "tool",
+        "swerve-drive base, class (1,2): four steered driven wheels (over-actuated), planar 2-link arm",
+    ),
+    "pr2_base_2dof": _Bundled(
+        "pr2_base_2dof.urdf",
+        Swerve(
+            [
+                SteeredWheel(
+                    steer=f"{m}_caster_rotation_joint", wheel=(f"{m}_caster_l_wheel_joint", f"{m}_caster_r_wheel_joint")
+                )
+                for m in ("fl", "fr", "bl", "br")
+            ]
+        ),
+        "tool",
+        "PR2-like base, class (1,2): four zero-trail steering modules of two driven wheels each, planar 2-link arm",
     ),
 }
 

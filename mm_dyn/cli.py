@@ -10,13 +10,78 @@ from pathlib import Path
 from .exceptions import MmDynError
 
 
-def _robot_from_args(args):
+def _count(minimum: int):
+    """An argparse type: an integer >= ``minimum``."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"invalid integer {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"{value} is below {minimum}: give an integer >= {minimum}")
+        return value
+
+    return parse
+
+
+def _seconds(text: str) -> float:
+    """An argparse type: a finite number of seconds >= 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid number {text!r}") from None
+    if not 0 <= value < float("inf"):
+        raise argparse.ArgumentTypeError(f"{value} is not a finite number of seconds >= 0")
+    return value
+
+
+def _writable_directory(path: str | Path, option: str) -> Path:
+    """Create ``path`` and write a probe file in it, before any long computation; return it.
+
+    Raises:
+        InvalidArgumentError: naming the option, when it cannot be created or written.
+    """
+    from .exceptions import InvalidArgumentError  # noqa: PLC0415
+
+    out = Path(path)
+    probe = out / ".mm_dyn_write_test"
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise InvalidArgumentError(
+            option, str(path), f"a directory mm-dyn can create and write ({exc.strerror})"
+        ) from exc
+    return out
+
+
+def _xacro_args(items: list[str] | None) -> dict[str, str] | None:
+    """``--xacro-arg name:=value`` options as {name: value}."""
+    if not items:
+        return None
+    from .exceptions import InvalidArgumentError  # noqa: PLC0415
+
+    out = {}
+    for item in items:
+        name, sep, value = item.partition(":=")
+        if not sep or not name.strip():
+            raise InvalidArgumentError("--xacro-arg", item, "name:=value, e.g. --xacro-arg prefix:=left_")
+        out[name.strip()] = value
+    return out
+
+
+def _robot_and_description(args):
+    """The robot of the command line and the one reading of its description."""
+    from .loading import _read, _source, load  # noqa: PLC0415
     from .platforms import DifferentialDrive, Mecanum, Omnidirectional  # noqa: PLC0415
-    from .robot import BUNDLED, load  # noqa: PLC0415
 
     extra = {"locked_joints": args.locked_joint, "passive_joints": args.passive_joint}
-    if args.robot in BUNDLED and not (args.left_wheel or args.omni_wheels or args.mecanum_wheels):
-        return load(args.robot, end_effector=args.end_effector, **extra)
+    src, bundled = _source(args.robot)
+    desc = _read(src, args.package_dir, _xacro_args(args.xacro_arg))
+    if bundled is not None and not (args.left_wheel or args.omni_wheels or args.mecanum_wheels):
+        return load(desc, end_effector=args.end_effector, **extra), desc
     if args.left_wheel or args.right_wheel:
         platform = DifferentialDrive(args.left_wheel, args.right_wheel, radius=args.wheel_radius)
     elif args.omni_wheels:
@@ -32,11 +97,15 @@ def _robot_from_args(args):
         platform = Mecanum(*names, radius=args.wheel_radius)
     else:
         platform = None
-    return load(args.robot, platform=platform, end_effector=args.end_effector, package_dirs=args.package_dir, **extra)
+    return load(desc, platform=platform, end_effector=args.end_effector, **extra), desc
+
+
+def _robot_from_args(args):
+    return _robot_and_description(args)[0]
 
 
 def _add_robot_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("robot", help="bundled robot name (planar_2dof, omni_3dof, ...) or URDF path")
+    p.add_argument("robot", help="bundled robot name (planar_2dof, omni_3dof, ...), URDF or .urdf.xacro path")
     p.add_argument("--left-wheel", help="left wheel joint (differential drive)")
     p.add_argument("--right-wheel", help="right wheel joint (differential drive)")
     p.add_argument("--omni-wheels", help="comma-separated omni wheel joints (omnidirectional platform)")
@@ -49,14 +118,30 @@ def _add_robot_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--passive-joint", action="append", default=None, help="unactuated joint name or pattern (repeatable)"
     )
-    p.add_argument("--wheel-radius", type=float, default=None, help="wheel radius [m] if the URDF has no cylinder")
+    p.add_argument(
+        "--wheel-radius", type=float, default=None, help="wheel radius [m] (default: the URDF's cylinder or mesh)"
+    )
     p.add_argument("--end-effector", help="end-effector frame")
-    p.add_argument("--package-dir", action="append", default=None, help="mesh search directory (repeatable)")
+    p.add_argument(
+        "--package-dir",
+        action="append",
+        default=None,
+        help="directory holding ROS packages, for $(find pkg) and package:// (repeatable; then ROS_PACKAGE_PATH, "
+        "AMENT_PREFIX_PATH)",
+    )
+    p.add_argument(
+        "--xacro-arg", action="append", default=None, metavar="NAME:=VALUE", help="xacro argument (repeatable)"
+    )
 
 
 def cmd_info(args) -> int:
-    robot = _robot_from_args(args)
+    robot, desc = _robot_and_description(args)
     print(robot.summary())
+    radii = desc.wheel_radii(robot.platform)
+    if radii:
+        print("  wheel radii (primitive: the URDF's cylinder or sphere; mesh: the mesh file's vertices; given):")
+        for r in radii:
+            print("    " + r.describe())
     return 0
 
 
@@ -65,6 +150,7 @@ def cmd_check(args) -> int:
     from .robot import bundled_robots, load  # noqa: PLC0415
 
     names = args.robots or [n for n in bundled_robots() if n != "omni_platform"]
+    out = _writable_directory(args.out, "--out") if args.out else None  # before the checks, not after
     rows = []
     for name in names:
         robot = load(name)
@@ -73,9 +159,7 @@ def cmd_check(args) -> int:
         rows.append(model_checks(robot, samples=args.samples))
     print("Model checks (worst over random states; energy: 2 s unforced, frictionless, RK4 at 1 ms):")
     print(format_checks(rows))
-    if args.out:
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
+    if out is not None:
         (out / "model_checks.json").write_text(json.dumps([r.as_dict() for r in rows], indent=2))
     return 0
 
@@ -84,7 +168,7 @@ def cmd_reproduce(args) -> int:
     from . import experiments  # noqa: PLC0415
     from .progress import step  # noqa: PLC0415
 
-    out = Path(args.out)
+    out = _writable_directory(args.out, "--out")
     if args.experiment != "all":
         kwargs = {}
         if args.experiment == "robustness":
@@ -110,16 +194,24 @@ def cmd_study(args) -> int:
     spec = StudySpec.from_toml(args.file)
     if args.samples is not None:
         spec = spec.with_samples(args.samples)
-    out = Path(args.out) if args.out else Path("results") / Path(args.file).stem
+    out = Path(args.out) if args.out else Path("results") / Path(args.file).stem  # run_study checks it is writable
     scheduler = args.scheduler or ("serial" if args.workers == 0 else None)
-    res = run_study(
-        spec,
-        out,
-        scheduler=scheduler,
-        workers=args.workers or None,
-        progress=not args.no_progress,
-        checkpoint_s=args.checkpoint,
-    )
+    try:
+        res = run_study(
+            spec,
+            out,
+            scheduler=scheduler,
+            workers=args.workers or None,
+            progress=not args.no_progress,
+            checkpoint_s=args.checkpoint,
+        )
+    except KeyboardInterrupt:
+        print(
+            f"mm-dyn study: interrupted; the runs computed so far are in {out} (study.json: complete = false, "
+            "no report written); the same command computes the rest",
+            file=sys.stderr,
+        )
+        raise
     files = write_report(res.records, out, title=spec.name)
     df = res.records
     print(
@@ -138,6 +230,12 @@ def cmd_study(args) -> int:
 def cmd_view(args) -> int:
     from . import viz  # noqa: PLC0415
 
+    if args.html is not None:
+        if Path(args.html).is_dir():
+            from .exceptions import InvalidArgumentError  # noqa: PLC0415
+
+            raise InvalidArgumentError("--html", args.html, "a file name for the HTML page, not a directory")
+        _writable_directory(Path(args.html).parent, "--html")
     robot = _robot_from_args(args)
     return viz.cli_view(robot, html=args.html)
 
@@ -157,7 +255,7 @@ def main(argv: list[str] | None = None) -> int:
     p.set_defaults(func=cmd_info)
     p = sub.add_parser("check", help="model invariants of the bundled robots, as figures")
     p.add_argument("robots", nargs="*", help="bundled robot names (default: all)")
-    p.add_argument("--samples", type=int, default=10)
+    p.add_argument("--samples", type=_count(1), default=10, help="random states per robot (default 10)")
     p.add_argument("--out", default=None, help="write model_checks.json here")
     p.set_defaults(func=cmd_check)
     p = sub.add_parser(
@@ -176,20 +274,26 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", default="results", help="output directory (default: results)")
     p.add_argument("--html", action="store_true", help="also write a meshcat animation (HTML)")
     p.add_argument("--quick", action="store_true", help="shortened runs (for tests)")
-    p.add_argument("--jobs", type=int, default=None, help="with `all`: processes at once (default: the cores)")
-    p.add_argument("--draws", type=int, default=None, help="robustness: draws inside the ±30%% box (default 500)")
-    p.add_argument("--outside-draws", type=int, default=None, help="robustness: draws in the ±45%% box (default 200)")
+    p.add_argument("--jobs", type=_count(1), default=None, help="with `all`: processes at once (default: the cores)")
+    p.add_argument("--draws", type=_count(1), default=None, help="robustness: draws inside the ±30%% box (default 500)")
+    p.add_argument(
+        "--outside-draws", type=_count(1), default=None, help="robustness: draws in the ±45%% box (default 200)"
+    )
     p.add_argument("--scheduler", default=None, help="robustness: Dask scheduler address (default: a local cluster)")
-    p.add_argument("--workers", type=int, default=None, help="robustness: local Dask workers (default: the cores)")
+    p.add_argument(
+        "--workers", type=_count(1), default=None, help="robustness: local Dask workers (default: the cores)"
+    )
     p.set_defaults(func=cmd_reproduce)
     p = sub.add_parser("study", help="run a robustness study described in a TOML file; write records and figures")
     p.add_argument("file", help="study description (TOML)")
     p.add_argument("--scheduler", default=None, help="Dask scheduler address tcp://host:port (default: local cluster)")
-    p.add_argument("--workers", type=int, default=None, help="local Dask workers (default: the cores; 0: in-process)")
+    p.add_argument(
+        "--workers", type=_count(0), default=None, help="local Dask workers (default: the cores; 0: in-process)"
+    )
     p.add_argument("--out", default=None, help="output directory (default: results/<file stem>); re-runs extend it")
-    p.add_argument("--samples", type=int, default=None, help="override the file's number of draws")
+    p.add_argument("--samples", type=_count(1), default=None, help="override the file's number of draws")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--checkpoint", type=float, default=5.0, help="save the records at least every SECONDS (5)")
+    p.add_argument("--checkpoint", type=_seconds, default=5.0, help="save the records at least every SECONDS (5)")
     p.set_defaults(func=cmd_study)
     p = sub.add_parser("view", help="show a robot in meshcat, or write a static HTML page")
     _add_robot_args(p)
@@ -201,6 +305,12 @@ def main(argv: list[str] | None = None) -> int:
     except MmDynError as exc:
         print(f"mm-dyn: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # a file that cannot be read or written: its name and the reason, no traceback
+        print(f"mm-dyn: error: {exc.strerror or exc}: {exc.filename!r}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("mm-dyn: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

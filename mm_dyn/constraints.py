@@ -125,17 +125,7 @@ class PlatformConstraint:
         dep += caster_idx + [m.index for m in self.mimics]
         dep = np.array(dep, dtype=int)
         if len(dep) != self.k:
-            n_p = len(platform_idx)
-            extra = 2 * len(self.casters) + len(self.mimics)
-            raise PlatformError(
-                f"{type(platform).__name__} with wheels {list(platform.wheel_names)}: the wheels give "
-                f"{self.k - extra} independent constraints on {n_p - 2 * len(self.casters)} platform coordinates, "
-                f"so the platform has {n_p - self.k + len(self.mimics)} degrees of freedom, but "
-                f"{n_p - len(dep) + len(self.mimics)} were expected (reduced velocity: {platform.independent}); "
-                "check the wheel kinds ('conventional', 'omni', 'swedish') and their placement, or choose another "
-                "platform class (DifferentialDrive: two conventional wheels on one axle; Omnidirectional or "
-                "Mecanum: Swedish wheels)"
-            )
+            raise PlatformError(_undescribable(platform, self.k > len(dep)))
         self.dependent_indices = dep
         self._dep = dep
         indep = np.setdiff1d(np.arange(n), dep)
@@ -240,8 +230,9 @@ class PlatformConstraint:
                 f"the fixed (conventional) wheels {names} have axles that are not one line (for example two or "
                 "more fixed wheels per side on different axles, a skid-steer base), so the platform has at most one "
                 "degree of freedom (rolling straight or turning about one point) without slipping: such a base "
-                "turns by skidding, which mm-dyn's rolling model does not describe. Name one wheel per side, "
-                "e.g. DifferentialDrive(left_wheel=..., "
+                "turns by skidding, which rolling without slip does not describe. For a skid-steer base use "
+                "SkidSteer(left=[...], right=[...], track_factor=..., icr_offset=...) (the ICR kinematic "
+                "approximation), or name one wheel per side, e.g. DifferentialDrive(left_wheel=..., "
                 "right_wheel=...) with the wheels of one axle, and pass the other wheel joints in "
                 "passive_joints=[...] (they then roll freely and carry no constraint) or locked_joints=[...]"
             )
@@ -479,6 +470,34 @@ class PlatformConstraint:
         x, y, w = base_rates
         nu = np.array([c * x + s * y, -s * x + c * y, w])
         return self._W @ nu
+
+
+def _undescribable(platform: Platform, too_many: bool) -> str:
+    """Why a wheel set does not give the platform class's reduced velocity, in the user's terms."""
+    who = f"{type(platform).__name__} with wheels {list(platform.wheel_names)}"
+    if platform.casters:
+        who += f" and casters {[c.swivel for c in platform.casters]}"
+    if too_many:
+        what = (
+            "the wheels forbid more motion than this platform class leaves free: rolling without slip, they would "
+            "lock some of the motion the reduced velocity ("
+            + ("the wheel speeds" if platform.independent == "wheels" else "x', y', phi'")
+            + ") is meant to drive"
+        )
+    else:
+        what = (
+            "the wheels do not determine the "
+            + ("platform's motion from the wheel speeds" if platform.independent == "wheels" else "wheel speeds")
+            + " (too few wheels, or rollers and axles in directions that leave a motion free)"
+        )
+    return (
+        f"{who}: {what}. Check each wheel's kind ('conventional', 'omni', 'swedish' with its roller_angle) and "
+        "placement, or choose the class that fits the base: DifferentialDrive (two conventional wheels on one "
+        "axle), Omnidirectional or Mecanum (Swedish wheels), SteeredPlatform, CarLike or Swerve (wheels on "
+        "steering joints: SteeredWheel(steer=..., wheel=...) or wheel=(left, right) for two-wheel modules), "
+        "Caster(swivel=..., wheel=...) for wheels whose contact trails a swivel axis; wheels that roll freely "
+        "and carry no constraint go in passive_joints=[...]"
+    )
 
 
 def _independent_rows(rows: np.ndarray, tol: float = 1e-9) -> np.ndarray:

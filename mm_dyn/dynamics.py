@@ -161,8 +161,8 @@ def _solve_inputs(S: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     if S.shape[0] == S.shape[1]:
         try:
             return np.linalg.solve(S, rhs)
-        except np.linalg.LinAlgError as exc:
-            raise SingularConfigurationError("the reduced input matrix S = Fᵀ E", np.inf) from exc
+        except np.linalg.LinAlgError:
+            pass  # rank-deficient square S (a passive joint beside over-actuated wheels): least norm below
     tau, *_ = np.linalg.lstsq(S, rhs, rcond=None)
     res = S @ tau - rhs
     if np.abs(res).max(initial=0.0) > 1e-8 * max(1.0, np.abs(rhs).max()):
@@ -198,6 +198,7 @@ class DynamicsMixin:
         # nu = Ñ(β) mu and mu = v with its base part (if any) rotated into the platform frame.
         # The other variants take the general path (_reduced).
         self._fast = True
+        self._steered_body = None  # a steered base's KKT solve (mm_dyn.body_frame_steered), set by the robot
         self._base_in_v = self.platform.independent == "base"
         self._base_inputs = bool(len(self._E_rows)) and self._E_rows[0] == 0
         cons = self.constraint
@@ -409,11 +410,18 @@ class DynamicsMixin:
 
     def _mudot(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, c: float, s: float):
         """(mu, nu, mu') of the body-frame fast path; see :meth:`_fd_full`."""
+        if self._steered_body is not None:
+            _, nu, nudot = self._nudot(q, v, tau, c, s)
+            return v, nu, nudot[self._body.independent]
         mu, nu, tau_b = self._body_inputs(q, v, tau, c, s)
         return mu, nu, self._body.mu_acceleration(q, c, s, nu, tau_b)
 
     def _nudot(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, c: float, s: float):
         """(mu, nu, nu') of the body-frame fast path, nu' = Ñ mu' + Ñ' mu."""
+        steered = self._steered_body
+        if steered is not None:  # mu = v: a steered base's x', y' are never in v (mm_dyn.body_frame_steered)
+            nu = steered.velocity(q, v)
+            return v, nu, steered.acceleration(q, c, s, nu, self._body_forces(nu, tau))
         mu, nu, tau_b = self._body_inputs(q, v, tau, c, s)
         return mu, nu, self._body.acceleration(q, c, s, nu, tau_b)
 

@@ -55,6 +55,39 @@ class UnknownRobotError(URDFError):
         self.reason = "unknown robot"
 
 
+class PackageNotFoundError(URDFError):
+    """A ROS package (``$(find pkg)``, ``package://pkg/...``) or a file in one that cannot be found.
+
+    Attributes:
+        package: The package name, or the mesh filename (as written) that is not found.
+        searched: The directories that were searched, in order.
+        source: The description file that asked for it.
+    """
+
+    def __init__(self, source: object, package: str, searched: Sequence[str], what: str = "") -> None:
+        self.package = package
+        self.searched = tuple(searched)
+        shown = ", ".join(self.searched) or "none (no package_dirs, ROS_PACKAGE_PATH or AMENT_PREFIX_PATH)"
+        what = what or f"ROS package {package!r} not found"
+        super().__init__(
+            source,
+            f"{what}; directories searched: {shown}; pass package_dirs=[...] (mm-dyn --package-dir DIR) "
+            "with a directory that holds the package (a directory with a package.xml), or set ROS_PACKAGE_PATH",
+        )
+
+
+class XacroError(URDFError):
+    """A xacro file that cannot be expanded (an undefined property, macro or argument, bad XML).
+
+    Attributes:
+        file: The xacro file being processed when the error occurred.
+    """
+
+    def __init__(self, source: object, file: str, reason: str) -> None:
+        self.file = file
+        super().__init__(source, f"xacro failed in {file}: {reason}")
+
+
 class JointNotFoundError(MmDynError, KeyError):
     """A joint name that the model does not have.
 
@@ -107,6 +140,33 @@ class WheelError(MmDynError):
 
 class PlatformError(MmDynError):
     """A platform whose constraints do not give a usable reduced velocity."""
+
+
+class InconsistentSteeringError(PlatformError):
+    """A coordinated steering angle disagrees with the instantaneous centre of rotation (ICR) of the others.
+
+    With several steered wheels the base rolls only where every axle line meets the
+    others' ICR; :meth:`~mm_dyn.MobileManipulator.consistent_steering` sets the
+    coordinated angles.
+
+    Attributes:
+        joint: The coordinated steering joint.
+        defining: The two axle lines (steering joints or a fixed wheel) that set the ICR.
+        angle: Its steering angle [rad].
+        consistent: The consistent angle nearest to it [rad].
+    """
+
+    def __init__(self, joint: str, defining: tuple[str, str], angle: float, consistent: float, mismatch: float) -> None:
+        self.joint = joint
+        self.defining = tuple(defining)
+        self.angle = float(angle)
+        self.consistent = float(consistent)
+        super().__init__(
+            f"steering joint {joint!r} at {angle:.6g} rad disagrees with the instantaneous centre of rotation of "
+            f"{defining[0]!r} and {defining[1]!r} (it should be {consistent:.6g} rad; sine of the mismatch "
+            f"{mismatch:.3g}): the wheels would slip. Set the coordinated steering angles with "
+            "q = robot.consistent_steering(q)"
+        )
 
 
 class ShapeError(MmDynError, ValueError):

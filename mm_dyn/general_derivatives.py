@@ -27,17 +27,18 @@ with the generator 𝒟(X) = J X + X Jᵀ of the rotation (J = [[0, -1], [1, 0]]
 the base rows, and on the base columns when v holds the base rates),
 ∂^a/∂phi^a ∂^b/∂β^b F = T 𝒟^a(∂^b Ñ/∂β^b) Pᵀ, all exact: Ñ's caster rows and their
 first two β-derivatives are closed forms (:meth:`~mm_dyn.caster_basis.CasterGeometry.rows_second`).
-No finite differences.
+With steered wheels Ñ(β) is :class:`~mm_dyn.steering.SteeredBasis`, whose coordinated steering
+angles couple the β's: its mixed partials ∂²Ñ/∂β_i∂β_j enter as well. No finite differences.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from .caster_basis import rotate
 from .dynamics import _spd_solve
 
 
@@ -47,24 +48,53 @@ class BasisJet:
 
     Attributes:
         F: F(q) ∈ R^{n×nv}.
-        indices: The coordinates F depends on (the heading 2 and the caster swivel angles).
-        dF: {k: ∂F/∂q_k ∈ R^{n×nv}} for k in ``indices``.
-        d2F: {(j, k): ∂²F/∂q_j∂q_k ∈ R^{n×nv}} for j, k in ``indices`` (both orders; zero pairs omitted).
+        indices: The coordinates F depends on (the heading 2, then the caster swivel and steering angles).
+        dF_stack: ∂F/∂q_k stacked over ``indices``, shape (m, n, nv).
+        d2F_stack: ∂²F/∂q_j∂q_k stacked over ``indices`` twice, shape (m, m, n, nv).
     """
 
     F: np.ndarray
     indices: tuple[int, ...]
-    dF: dict[int, np.ndarray]
-    d2F: dict[tuple[int, int], np.ndarray]
+    dF_stack: np.ndarray
+    d2F_stack: np.ndarray
+
+    @functools.cached_property
+    def dF(self) -> dict[int, np.ndarray]:
+        """{k: ∂F/∂q_k ∈ R^{n×nv}} for k in ``indices``."""
+        return dict(zip(self.indices, self.dF_stack, strict=True))
+
+    @functools.cached_property
+    def d2F(self) -> dict[tuple[int, int], np.ndarray]:
+        """{(j, k): ∂²F/∂q_j∂q_k ∈ R^{n×nv}} for j, k in ``indices`` (both orders; zero pairs omitted)."""
+        out = {}
+        for a, j in enumerate(self.indices):
+            for b, k in enumerate(self.indices):
+                if np.any(self.d2F_stack[a, b]):
+                    out[(j, k)] = self.d2F_stack[a, b]
+        return out
 
 
 def _generator(X: np.ndarray, base_in_v: bool) -> np.ndarray:
-    """𝒟(X) = J X (+ X Jᵀ when v holds the base rates): d/dphi of T X Pᵀ is T 𝒟(X) Pᵀ."""
+    """𝒟(X) = J X (+ X Jᵀ when v holds the base rates): d/dphi of T X Pᵀ is T 𝒟(X) Pᵀ (X stacked: (..., n, nv))."""
     out = np.zeros_like(X)
-    out[0], out[1] = -X[1], X[0]
+    out[..., 0, :] = -X[..., 1, :]
+    out[..., 1, :] = X[..., 0, :]
     if base_in_v:
-        out[:, 0] -= X[:, 1]
-        out[:, 1] += X[:, 0]
+        out[..., :, 0] -= X[..., :, 1]
+        out[..., :, 1] += X[..., :, 0]
+    return out
+
+
+def _rotate(X: np.ndarray, c: float, s: float, base_in_v: bool) -> np.ndarray:
+    """T(phi) X P(phi)ᵀ of :func:`~mm_dyn.caster_basis.rotate` for stacked X, shape (..., n, nv)."""
+    out = X.copy()
+    x0, x1 = X[..., 0, :], X[..., 1, :]
+    out[..., 0, :] = c * x0 - s * x1
+    out[..., 1, :] = s * x0 + c * x1
+    if base_in_v:
+        o0, o1 = out[..., :, 0].copy(), out[..., :, 1].copy()
+        out[..., :, 0] = c * o0 - s * o1
+        out[..., :, 1] = s * o0 + c * o1
     return out
 
 
@@ -74,23 +104,31 @@ def basis_jet(constraint, q: np.ndarray) -> BasisJet:
     c, s = math.cos(phi), math.sin(phi)
     if constraint.platform_frame_constant:
         Fk, Fc, Fs = constraint.heading_parts
-        return BasisJet(Fk + c * Fc + s * Fs, (2,), {2: c * Fs - s * Fc}, {(2, 2): -c * Fc - s * Fs})
+        return BasisJet(Fk + c * Fc + s * Fs, (2,), (c * Fs - s * Fc)[None], (-c * Fc - s * Fs)[None, None])
     cb = constraint.caster_basis
     base_in_v = cb.base_in_v
-    N, parts = cb.body_and_partials(q)
-    seconds = cb.second_partials(q)
-
-    def rot(X):
-        return rotate(X, c, s, base_in_v)
-
-    DN = _generator(N, base_in_v)
-    dF = {2: rot(DN)}
-    d2F = {(2, 2): rot(_generator(DN, base_in_v))}
-    for i, Ni in parts.items():
-        dF[i] = rot(Ni)
-        d2F[(2, i)] = d2F[(i, 2)] = rot(_generator(Ni, base_in_v))
-        d2F[(i, i)] = rot(seconds[i])
-    return BasisJet(rot(N), tuple(dF), dF, d2F)
+    stacked = getattr(cb, "stacked_jet", None)
+    if stacked is not None:
+        # steered bases (mm_dyn.steering): the coordinated steering angles couple the β's, ∂²Ñ/∂β_i∂β_j ≠ 0
+        N, dN, d2N, _ = stacked(q)
+        cfg = tuple(cb.configuration_indices)
+    else:
+        N, parts = cb.body_and_partials(q)
+        cfg = tuple(parts)
+        dN = np.array([parts[i] for i in cfg]).reshape(len(cfg), *N.shape)
+        d2N = np.zeros((len(cfg), *dN.shape))
+        seconds = cb.second_partials(q)  # casters: each on its own rows, no mixed partials
+        for a, i in enumerate(cfg):
+            d2N[a, a] = seconds[i]
+    m = 1 + len(cfg)
+    S1 = np.empty((m, *N.shape))
+    S1[0] = _generator(N, base_in_v)
+    S1[1:] = dN
+    S2 = np.empty((m, m, *N.shape))
+    S2[0] = _generator(S1, base_in_v)  # ∂²/∂phi², then ∂²/∂phi∂β_i
+    S2[1:, 0] = S2[0, 1:]
+    S2[1:, 1:] = d2N
+    return BasisJet(_rotate(N, c, s, base_in_v), (2, *cfg), _rotate(S1, c, s, base_in_v), _rotate(S2, c, s, base_in_v))
 
 
 @dataclass(frozen=True)
@@ -110,15 +148,14 @@ def kinematics(constraint, q: np.ndarray, v: np.ndarray) -> _Kinematics:
     jet = basis_jet(constraint, q)
     F = jet.F
     n = F.shape[0]
+    idx = list(jet.indices)
     qdot = F @ v
+    qd = qdot[idx]
     P = np.zeros((n, n))
-    Fdot = np.zeros_like(F)
-    for k in jet.indices:
-        P[:, k] = jet.dF[k] @ v
-        Fdot += jet.dF[k] * qdot[k]
+    P[:, idx] = (jet.dF_stack @ v).T  # T_k v
+    Fdot = np.tensordot(qd, jet.dF_stack, 1)  # Σ_k T_k q'_k
     H = np.zeros((n, n))
-    for (j, k), d2 in jet.d2F.items():
-        H[:, j] += (d2 @ v) * qdot[k]
+    H[:, idx] = np.einsum("jkn,k->nj", jet.d2F_stack @ v, qd)  # Σ_k ∂²F/∂q_j∂q_k v q'_k
     return _Kinematics(jet, qdot, P, Fdot, Fdot @ v, H + P @ P)
 
 
@@ -130,8 +167,7 @@ def _id_partials(robot, q, v, vdot, variant):
     a = F @ vdot + kin.Fdot_v
     tau_id, Jq, Jv, M = robot._variant_id_derivatives(robot._to_pin(q), kin.qdot, a, variant)
     da_dq = kin.dFdotv_dq.copy()
-    for k in jet.indices:
-        da_dq[:, k] += jet.dF[k] @ vdot
+    da_dq[:, list(jet.indices)] += (jet.dF_stack @ vdot).T
     dID_dq = Jq + Jv @ kin.P + M @ da_dq
     dID_dv = Jv @ F + M @ (kin.Fdot + kin.P @ F)
     return kin, tau_id, dID_dq, dID_dv, M
@@ -150,8 +186,7 @@ def forward_derivatives(robot, q, v, tau, variant):
     f_c = tau_id.copy()
     f_c[E] -= tau  # the constraint force Aᵀλ = ID - E τ
     dr_dq = F.T @ dID_dq
-    for k in jet.indices:
-        dr_dq[:, k] += jet.dF[k].T @ f_c
+    dr_dq[:, list(jet.indices)] += (f_c @ jet.dF_stack).T  # ∂Fᵀ/∂q_k Aᵀλ
     dr_dv = F.T @ dID_dv
     S = F[E].T
     K = F.T @ M @ F

@@ -13,6 +13,12 @@ body); mm-dyn adds the planar base joints ``platform_x``, ``platform_y``,
   4.1's own mimic joints (``buildModelFromUrdf(..., mimic=True)``) are not used:
   ``computeKineticEnergy``, ``aba`` and others refuse them;
 - ``passive_joints``: unactuated joints, still independent coordinates, not inputs.
+
+A source is read once (:func:`mm_dyn.description.read_description`): a
+``.urdf`` or a ``.urdf.xacro`` of a ROS description package, with ``$(find pkg)``
+and ``package://`` resolved from ``package_dirs``, ``ROS_PACKAGE_PATH`` and
+``AMENT_PREFIX_PATH``; a :class:`~mm_dyn.description.Description` already read
+can be passed instead of a path.
 """
 
 from __future__ import annotations
@@ -25,21 +31,19 @@ import numpy as np
 import pinocchio as pin
 
 from .bundled import BUNDLED, _Bundled, bundled_robots, urdf_directory
+from .description import Description, read_description
 from .exceptions import FrameNotFoundError, InvalidArgumentError, ShapeError, UnknownRobotError, URDFError
 from .platforms import Platform
 from .urdf_model import (
     MimicSpec,
     append,
     base_model,
-    build_urdf_model,
     find_frame,
     lock_joints,
     match_joints,
     normalize_locked,
     prefixed,
-    read_mimics,
     visual_from_urdf,
-    wheel_radius_from_urdf,
 )
 
 LockedJoints = Sequence[str] | Mapping[str, float | None] | str | None
@@ -47,13 +51,46 @@ LockedJoints = Sequence[str] | Mapping[str, float | None] | str | None
 
 def _resolve_source(source: str | os.PathLike) -> tuple[Path, _Bundled | None]:
     if not isinstance(source, str | os.PathLike):
-        raise InvalidArgumentError("source", source, f"a bundled robot name {list(bundled_robots())} or a URDF path")
+        raise InvalidArgumentError(
+            "source", source, f"a bundled robot name {list(bundled_robots())}, a URDF or xacro path, or a Description"
+        )
     if isinstance(source, str) and source in BUNDLED:
         return urdf_directory() / BUNDLED[source].file, BUNDLED[source]
     path = Path(source)
-    if path.suffix.lower() in (".urdf", ".xml") or path.exists():
+    if path.suffix.lower() in (".urdf", ".xml", ".xacro") or path.exists():
         return path, None
     raise UnknownRobotError(str(source), bundled_robots())
+
+
+def _bundled_name(path: Path) -> str | None:
+    """The bundled robot whose file is ``path``, if any."""
+    for name, b in BUNDLED.items():
+        if (urdf_directory() / b.file).resolve() == path.resolve():
+            return name
+    return None
+
+
+def _source(source: str | os.PathLike | Description) -> tuple[Path | Description, str | None]:
+    """The file (or the description already read) and the bundled robot name (None for another file)."""
+    if isinstance(source, Description):
+        return source, _bundled_name(source.path)
+    path, bundled = _resolve_source(source)
+    return path, (source if bundled is not None else None)
+
+
+def _read(
+    source: Path | Description, package_dirs: Sequence[str] | None, xacro_args: Mapping[str, object] | None
+) -> Description:
+    """The one reading of a file; a Description is taken as it is."""
+    if not isinstance(source, Description):
+        return read_description(source, package_dirs=package_dirs, xacro_args=xacro_args)
+    if package_dirs or xacro_args:
+        raise InvalidArgumentError(
+            "package_dirs/xacro_args",
+            {"package_dirs": package_dirs, "xacro_args": xacro_args},
+            "None with a Description (it was read with its own; pass them to read_description)",
+        )
+    return source
 
 
 def _check_platform(platform) -> None:
@@ -70,13 +107,13 @@ def _check_platform(platform) -> None:
         )
 
 
-def _radii(path: Path, platform: Platform, model: pin.Model) -> dict[str, float | None]:
-    radii: dict[str, float | None] = {}
-    specs = [(w.joint, w.radius) for w in platform.wheels] + [(c.wheel, c.radius) for c in platform.casters]
-    for joint, radius in specs:
-        if radius is None and model.existJointName(joint):
-            radii[joint] = wheel_radius_from_urdf(path, joint)
-    return radii
+def _radii(desc: Description, platform: Platform, model: pin.Model) -> dict[str, float | None]:
+    """The radius of every wheel the platform leaves to the description (the others are given)."""
+    return {
+        joint: desc.wheel_radius(joint).radius
+        for joint, given in platform.wheel_radius_specs()
+        if given is None and model.existJointName(joint)
+    }
 
 
 def _finish(
@@ -121,32 +158,42 @@ def _finish(
 
 
 def load(
-    source: str | os.PathLike,
+    source: str | os.PathLike | Description,
     platform: Platform | None = None,
     end_effector: str | None = None,
     *,
     package_dirs: Sequence[str] | None = None,
+    xacro_args: Mapping[str, object] | None = None,
     friction: bool = True,
     name: str | None = None,
     locked_joints: LockedJoints = None,
     passive_joints: Sequence[str] | None = None,
 ):
-    """Load a mobile manipulator from a bundled name or a URDF file.
+    """Load a mobile manipulator from a bundled name, a URDF or xacro file, or a description already read.
 
     Args:
-        source: A bundled robot name (see :func:`bundled_robots`) or a URDF path.
+        source: A bundled robot name (see :func:`bundled_robots`), a ``.urdf`` or
+            ``.urdf.xacro`` path, or a :class:`~mm_dyn.description.Description`
+            (:func:`~mm_dyn.description.read_description`).
         platform: The platform specification, e.g.
             ``DifferentialDrive(left_wheel="wheel_left_joint", right_wheel="wheel_right_joint")``,
             ``Omnidirectional(wheels=[...])`` or ``Mecanum(front_left=..., ...)``. Required for a URDF path.
         end_effector: Name of the end-effector frame. Required for a URDF path.
-        package_dirs: Directories searched for ``package://`` meshes (visual geometry only).
+        package_dirs: Directories holding ROS packages (or packages themselves), searched
+            first for ``$(find pkg)`` and ``package://pkg/...`` (then the file's own package
+            and its siblings, ``ROS_PACKAGE_PATH``, ``AMENT_PREFIX_PATH``).
+        xacro_args: Arguments of a xacro file, {name: value} (``name:=value`` on xacro's command line).
         friction: Keep the URDF's viscous joint damping (``<dynamics damping>``).
-        name: Robot name (defaults to the bundled name or the file stem).
+        name: Robot name (defaults to the bundled name or the file name without ``.urdf``/``.xacro``).
         locked_joints: Joints frozen out of the model: names or glob patterns
             (``["hand_*", "suspension_*"]``, locked at 0 clipped into their limits)
             or a dict ``{name or pattern: value [rad or m] or None}``. A joint that
             mimics a locked joint is locked with it.
         passive_joints: Unactuated joints (names or glob patterns): coordinates, not inputs.
+
+    A wheel without a given radius takes it from its link: a cylinder or sphere,
+    or failing those the vertices of its mesh about the spin axis
+    (:meth:`~mm_dyn.description.Description.wheel_radius`).
 
     Returns:
         The :class:`~mm_dyn.MobileManipulator`.
@@ -154,13 +201,18 @@ def load(
     Raises:
         UnknownRobotError: ``source`` is neither a bundled name nor a file.
         URDFError: the file is missing or malformed, or has joints with more than one DOF.
+        XacroError: xacro failed (an undefined property, macro or argument); the file and macro are named.
+        PackageNotFoundError: a ``$(find pkg)``, ``package://`` path or wheel mesh that is not found
+            (the directories searched are named).
         JointNotFoundError, FrameNotFoundError, WheelError: bad wheel, joint or frame names, or a wheel
             that is not a revolute/continuous joint on the platform body with a horizontal axle.
         PlatformError: the wheels do not give the platform's expected degrees of freedom (e.g. skid steer).
-        InvalidArgumentError: a missing platform or end effector for a URDF path.
+        InvalidArgumentError: a missing platform or end effector for a URDF path; ``xacro_args`` the
+            file does not use.
     """
-    path, bundled = _resolve_source(source)
-    if bundled is not None:
+    src, bundled_name = _source(source)
+    if bundled_name is not None:
+        bundled = BUNDLED[bundled_name]
         platform = bundled.platform if platform is None else platform
         end_effector = bundled.end_effector if end_effector is None else end_effector
         if passive_joints is None:
@@ -168,20 +220,29 @@ def load(
     _check_platform(platform)
     if end_effector is None:
         raise InvalidArgumentError("end_effector", None, "the name of the end-effector frame")
-    urdf_model = build_urdf_model(path)
-    mimics = read_mimics(path)
+    desc = _read(src, package_dirs, xacro_args)
+    urdf_model = desc.model()
+    mimics = desc.mimics()
     base, frame = base_model()
-    model = append(base, urdf_model, frame, pin.SE3.Identity(), str(path))
-    model.name = name or (str(source) if bundled else path.stem)
-    radii = _radii(path, platform, model)
-    dirs = [*(package_dirs or []), str(path.parent)]
+    model = append(base, urdf_model, frame, pin.SE3.Identity(), str(desc.path))
+    model.name = name or bundled_name or desc.name
+    radii = _radii(desc, platform, model)
 
     def make_visual(ids, qref):
-        parts = [(path, urdf_model, urdf_model, pin.SE3.Identity(), frame)]
-        return visual_from_urdf(model, base, frame, parts, dirs, ids, qref)
+        parts = [(desc, urdf_model, urdf_model, pin.SE3.Identity(), frame)]
+        return visual_from_urdf(base, parts, ids, qref)
 
     return _finish(
-        model, platform, radii, end_effector, mimics, locked_joints, passive_joints, make_visual, friction, str(path)
+        model,
+        platform,
+        radii,
+        end_effector,
+        mimics,
+        locked_joints,
+        passive_joints,
+        make_visual,
+        friction,
+        str(desc.path),
     )
 
 
@@ -211,8 +272,8 @@ def _as_placement(placement) -> pin.SE3:
 
 
 def compose(
-    platform_urdf: str | os.PathLike,
-    arm_urdf: str | os.PathLike,
+    platform_urdf: str | os.PathLike | Description,
+    arm_urdf: str | os.PathLike | Description,
     platform: Platform,
     end_effector: str,
     *,
@@ -228,16 +289,20 @@ def compose(
     """Mount an arm URDF on a platform URDF and load the result.
 
     Args:
-        platform_urdf: Bundled name or URDF path of the platform (with its wheels).
-            With a bundled robot, its own arm stays unless you pass a platform-only file.
-        arm_urdf: URDF path of the arm (its root link is bolted to the mount).
+        platform_urdf: Bundled name, URDF or xacro path of the platform (with its wheels), or a
+            :class:`~mm_dyn.description.Description`. With a bundled robot, its own arm stays
+            unless you pass a platform-only file.
+        arm_urdf: URDF or xacro path of the arm (its root link is bolted to the mount), or a
+            Description. A xacro file with arguments: read it with
+            ``read_description(path, xacro_args={...})`` and pass that.
         platform: Platform specification (wheel joints of ``platform_urdf``).
         end_effector: End-effector frame of the arm.
         mount_frame: Frame of the platform URDF where the arm's root goes
             (default: the platform body).
         placement: Pose of the arm's root in ``mount_frame``: a ``pin.SE3`` or a
             4×4 homogeneous matrix [m]. Default identity.
-        package_dirs: Mesh search directories (visual geometry only).
+        package_dirs: Directories holding ROS packages, as for :func:`load` (used for paths, not
+            for Descriptions, which were read with their own).
         friction: Keep URDF damping.
         name: Robot name.
         arm_prefix: Prepended to the arm's joint and frame names that the
@@ -247,11 +312,14 @@ def compose(
         locked_joints: As for :func:`load` (names after ``arm_prefix``).
         passive_joints: As for :func:`load`.
     """
-    p_path, _ = _resolve_source(platform_urdf)
-    a_path, _ = _resolve_source(arm_urdf)
+    p_src, _ = _source(platform_urdf)
+    a_src, _ = _source(arm_urdf)
     _check_platform(platform)
-    p_model = build_urdf_model(p_path)
-    a_model = build_urdf_model(a_path)
+    p_desc = _read(p_src, None if isinstance(p_src, Description) else package_dirs, None)
+    a_desc = _read(a_src, None if isinstance(a_src, Description) else package_dirs, None)
+    p_path, a_path = p_desc.path, a_desc.path
+    p_model = p_desc.model()
+    a_model = a_desc.model()
     placement = _as_placement(placement)
     source = f"{p_path}+{a_path}"
     base, frame = base_model()
@@ -274,21 +342,20 @@ def compose(
             f"arm_prefix={arm_prefix!r}; pass another arm_prefix",
         )
     model = append(platform_only, a_appended, mount_id, placement, source)
-    model.name = name or f"{p_path.stem}+{a_path.stem}"
+    model.name = name or f"{p_desc.name}+{a_desc.name}"
     rename = {n: arm_prefix + n if n in clash else n for n in a_model.names}
-    mimics = read_mimics(p_path) + [
+    mimics = p_desc.mimics() + [
         MimicSpec(rename.get(m.joint, m.joint), rename.get(m.primary, m.primary), m.multiplier, m.offset)
-        for m in read_mimics(a_path)
+        for m in a_desc.mimics()
     ]
-    radii = _radii(p_path, platform, model)
-    dirs = [*(package_dirs or []), str(p_path.parent), str(a_path.parent)]
+    radii = _radii(p_desc, platform, model)
 
     def make_visual(ids, qref):
         parts = [
-            (p_path, p_model, p_model, pin.SE3.Identity(), frame),
-            (a_path, a_model, a_appended, placement, mount_id, arm_prefix),
+            (p_desc, p_model, p_model, pin.SE3.Identity(), frame),
+            (a_desc, a_model, a_appended, placement, mount_id, arm_prefix),
         ]
-        return visual_from_urdf(model, base, frame, parts, dirs, ids, qref)
+        return visual_from_urdf(base, parts, ids, qref)
 
     return _finish(
         model, platform, radii, end_effector, mimics, locked_joints, passive_joints, make_visual, friction, source

@@ -28,7 +28,16 @@ joint's spin axis, horizontal) and the rolling direction :math:`t = \\hat z
 - a castor wheel (:class:`Caster`) is a conventional wheel on a vertical swivel
   joint whose axis does not pass through the contact point (the trail): both
   in-plane slip directions are forbidden, which fixes the swivel rate and the
-  wheel speed from the platform's motion.
+  wheel speed from the platform's motion;
+- a steered (centred orientable) wheel (:class:`SteeredWheel`) is a conventional
+  wheel on a vertical steering joint whose axis passes through the contact
+  point: the steering angle β is a configuration coordinate that the contact
+  rows depend on, and its rate ζ = β' does not move the contact. Its rolling row
+  fixes the wheel speed; its lateral row constrains the base. A module of two
+  wheels on either side of a zero-trail steering axis (PR2's casters) has one
+  rolling row per wheel (the steering rate turns the wheels in opposite
+  senses) and one lateral row. With several steered wheels the axle lines must
+  meet in one instantaneous centre of rotation: see :mod:`mm_dyn.steering`.
 
 Stacking the rows gives the Pfaffian constraint :math:`A(q)\\,\\dot q = 0`
 (the paper's :math:`G(q)\\dot q = 0`, Eq. 5 and 14); see
@@ -145,6 +154,61 @@ class Caster:
             raise InvalidArgumentError("actuated", self.actuated, "True or False")
 
 
+@dataclass(frozen=True)
+class SteeredWheel:
+    """A steered (centred orientable) wheel, or a steering module of two wheels (PR2's "casters").
+
+    A vertical steering joint carries either one conventional wheel whose contact
+    point lies on the steering axis (zero trail), or two wheels on one axle on
+    either side of the axis (a small differential drive on the steering joint, as
+    PR2's four casters). The steering angle β is a coordinate of the model and
+    its rate ζ = β' an input (Campion, Bastin and d'Andréa-Novel's configuration
+    kinematic model); both the steering and the wheel joints are actuated unless
+    named in ``passive_joints=[...]``. A wheel whose contact trails the steering
+    axis is a castor: :class:`Caster` (``actuated=True`` for a powered one).
+
+    Attributes:
+        steer: Name of the steering joint (revolute or continuous, vertical axis).
+        wheel: Name of the wheel joint carried by the steering joint, or a pair of
+            names (two wheels on either side of the steering axis).
+        radius: Wheel radius [m]; ``None`` reads it from the URDF.
+    """
+
+    steer: str
+    wheel: str | tuple[str, str]
+    radius: float | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.steer, str) or not self.steer:
+            raise InvalidArgumentError("steer", self.steer, "the steering joint's name (non-empty string)")
+        wheel = self.wheel
+        if isinstance(wheel, list):
+            wheel = tuple(wheel)
+            object.__setattr__(self, "wheel", wheel)
+        names = (wheel,) if isinstance(wheel, str) else wheel
+        if not isinstance(names, tuple) or len(names) not in (1, 2) or not all(isinstance(w, str) and w for w in names):
+            raise InvalidArgumentError(
+                "wheel", self.wheel, "a wheel joint name, or a pair (left, right) of wheel joint names"
+            )
+        if len(set(names)) != len(names) or self.steer in names:
+            raise InvalidArgumentError("wheel", self.wheel, "wheel joints other than the steering joint and each other")
+        _check_radius(self.radius)
+
+    @property
+    def wheels(self) -> tuple[str, ...]:
+        """The wheel joint names (one, or two for a module)."""
+        return (self.wheel,) if isinstance(self.wheel, str) else tuple(self.wheel)
+
+
+def _steered(steered: Sequence[SteeredWheel]) -> tuple[SteeredWheel, ...]:
+    if isinstance(steered, SteeredWheel) or not isinstance(steered, Sequence):
+        raise InvalidArgumentError("steered", steered, "a list of SteeredWheel(steer=..., wheel=...)")
+    for s in steered:
+        if not isinstance(s, SteeredWheel):
+            raise InvalidArgumentError("steered", s, "SteeredWheel(steer=..., wheel=...) objects")
+    return tuple(steered)
+
+
 def _casters(casters: Sequence[Caster]) -> tuple[Caster, ...]:
     if isinstance(casters, Caster) or not isinstance(casters, Sequence):
         raise InvalidArgumentError("casters", casters, "a list of Caster(swivel=..., wheel=...)")
@@ -162,10 +226,12 @@ class Platform:
         casters: Castor wheels (:class:`Caster`).
         independent: Which platform coordinates form the reduced velocity:
             ``"wheels"`` (wheel speeds) or ``"base"`` (x', y', phi').
+        steered: Steered wheels and steering modules (:class:`SteeredWheel`).
 
     Attributes:
         wheels: The wheels.
         casters: The casters.
+        steered: The steered wheels.
         independent: As above.
     """
 
@@ -177,6 +243,7 @@ class Platform:
         wheels: Sequence[Wheel],
         casters: Sequence[Caster] = (),
         independent: Literal["wheels", "base"] | None = None,
+        steered: Sequence[SteeredWheel] = (),
     ) -> None:
         self.wheels: tuple[Wheel, ...] = tuple(wheels)
         for w in self.wheels:
@@ -187,9 +254,11 @@ class Platform:
             if independent not in ("wheels", "base"):
                 raise InvalidArgumentError("independent", independent, "'wheels' or 'base'")
             self.independent = independent
+        self.steered: tuple[SteeredWheel, ...] = _steered(steered)
         names = [w.joint for w in self.wheels] + [j for c in self.casters for j in (c.swivel, c.wheel)]
+        names += [j for s in self.steered for j in (s.steer, *s.wheels)]
         if len(set(names)) != len(names):
-            raise InvalidArgumentError("wheels", names, "distinct wheel (and caster) joint names")
+            raise InvalidArgumentError("wheels", names, "distinct wheel, caster and steering joint names")
 
     @property
     def wheel_names(self) -> tuple[str, ...]:
@@ -201,8 +270,23 @@ class Platform:
         """Names of the casters' swivel and wheel joints."""
         return tuple(j for c in self.casters for j in (c.swivel, c.wheel))
 
+    @property
+    def steered_joint_names(self) -> tuple[str, ...]:
+        """Names of the steered wheels' steering and wheel joints."""
+        return tuple(j for s in self.steered for j in (s.steer, *s.wheels))
+
+    def wheel_radius_specs(self) -> tuple[tuple[str, float | None], ...]:
+        """(joint name, given radius or None) of every joint whose wheel radius the loader must know.
+
+        The wheels bolted to the body, then the casters' wheels, then the steered wheels.
+        """
+        out = [(w.joint, w.radius) for w in self.wheels] + [(c.wheel, c.radius) for c in self.casters]
+        out += [(w, s.radius) for s in self.steered for w in s.wheels]
+        return tuple(out)
+
     def __repr__(self) -> str:
         extra = f", casters={len(self.casters)}" if self.casters else ""
+        extra += f", steered={[s.steer for s in self.steered]!r}" if self.steered else ""
         return f"{type(self).__name__}(wheels={list(self.wheel_names)!r}{extra})"
 
 

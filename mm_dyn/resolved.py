@@ -95,3 +95,35 @@ class MimicJoint:
     primary_index: int
     multiplier: float
     offset: float
+
+
+@dataclass(frozen=True)
+class ResolvedSteered:
+    """A steered wheel (or two-wheel steering module) after resolution against the model.
+
+    Attributes:
+        steer: Steering joint name.
+        steer_id: Its Pinocchio joint index.
+        steer_index: Index of the steering angle β in q.
+        wheels: Wheel joint names (one, or two for a module).
+        wheel_ids: Their Pinocchio joint indices.
+        wheel_indices: Indices of the wheel angles in q.
+        radius: Wheel radius [m] (one per wheel), shape (len(wheels),).
+        axis_point: The steering axis's point in the platform frame (x, y) [m], shape (2,).
+        sign: σ = +1 (steering axis +z) or -1.
+        axle: The wheels' axle direction in the platform frame at β = 0 (x, y), unit, shape (2,).
+        independent: Whether β is a free coordinate (its rate an input of the model); otherwise it is
+            coordinated with the other axles through the instantaneous centre of rotation (:mod:`mm_dyn.steering`).
+    """
+
+    steer: str
+    steer_id: int
+    steer_index: int
+    wheels: tuple[str, ...]
+    wheel_ids: tuple[int, ...]
+    wheel_indices: tuple[int, ...]
+    radius: tuple[float, ...]
+    axis_point: np.ndarray
+    sign: float
+    axle: np.ndarray
+    independent: bool = True

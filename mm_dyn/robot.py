@@ -17,6 +17,7 @@ from ._indexing import index_or_slice
 from ._validation import as_positive, as_vector
 from .body_frame_derivatives import BodyFrameDerivativesMixin
 from .constraints import BASE, MimicJoint, PlatformConstraint, ResolvedCaster, ResolvedWheel
+from .contact.mixin import GroundContactMixin
 from .coordinates import CoordinatesMixin
 from .derivatives import DerivativesMixin
 from .dynamics import DynamicsMixin
@@ -30,11 +31,21 @@ from .exceptions import (
 )
 from .kinematics import KinematicsMixin
 from .platforms import Platform
+from .skid_steer import SkidSteer, SkidSteerConstraint
+from .body_frame_steered import SteeredBodyFrame
+from .steered_constraint import SteeredConstraint
 from .urdf_model import BASE_JOINT_NAMES, PLATFORM_FRAME, MimicSpec, find_frame
-from .wheel_geometry import resolve_wheels
+from .wheel_geometry import resolve_steered, resolve_wheels
 
 
-class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin, DerivativesMixin, BodyFrameDerivativesMixin):
+class MobileManipulator(
+    CoordinatesMixin,
+    KinematicsMixin,
+    DynamicsMixin,
+    DerivativesMixin,
+    BodyFrameDerivativesMixin,
+    GroundContactMixin,
+):
     """A mobile manipulator: Pinocchio model, minimal coordinates, constraints, dynamics.
 
     Build one with :func:`load` or :func:`compose`.
@@ -91,6 +102,7 @@ class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin, Deriva
         self._setup_end_effector(end_effector)
         self.damping = np.array(model.damping, dtype=float) if friction else np.zeros(self.n)
         self._setup_dynamics()
+        self._setup_steered_dynamics()
 
     @property
     def damping(self) -> np.ndarray:
@@ -127,6 +139,7 @@ class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin, Deriva
         self.data = self.model.createData()
         self._setup_wheels(self._radii())
         self._setup_dynamics()
+        self._setup_steered_dynamics()
         self.damping = damping
 
     @damping.setter
@@ -203,7 +216,18 @@ class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin, Deriva
     def _radii(self) -> dict[str, float]:
         out = {w.joint: w.radius for w in self.wheels}
         out.update({c.wheel: c.radius for c in self.casters})
+        out.update({w: r for s in self.steered for w, r in zip(s.wheels, s.radius, strict=True)})
         return out
+
+    def _setup_steered_dynamics(self) -> None:
+        # steered bases: the full dynamics by the KKT solve with the platform-frame rows A_b(β)
+        # (mm_dyn.body_frame_steered); v holds no base rates (x', y' are dependent), so mu = v
+        if self.steered:
+            if self._base_in_v or self._base_inputs:
+                self._fast = False  # not reached by the steered platform classes: the reduced path
+                return
+            self._steered_body = SteeredBodyFrame(self._body, self.constraint.caster_basis)
+            self._plain = False
 
     def _setup_wheels(self, wheel_radii: dict[str, float | None]) -> None:
         m = self.model
@@ -213,6 +237,8 @@ class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin, Deriva
         self.wheel_names: tuple[str, ...] = tuple(w.joint for w in resolved)
         self.wheel_indices = np.array([w.index for w in resolved], dtype=int)
         self.caster_indices = np.array([i for c in casters for i in (c.swivel_index, c.wheel_index)], dtype=int)
+        steered = resolve_steered(m, self.platform, wheel_radii, self._index_of_joint, self._joint_of_index)
+        self.steered_indices = np.array([i for s in steered for i in (s.steer_index, *s.wheel_indices)], dtype=int)
         self._kinematic = np.setdiff1d(np.arange(self.n), self.wheel_indices)  # kinematic_indices, once
         self.mimic_joints: tuple[MimicJoint, ...] = tuple(
             MimicJoint(
@@ -225,10 +251,26 @@ class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin, Deriva
             )
             for s in self._mimic_specs
         )
-        platform_idx = np.concatenate([self.base_indices, np.sort(self.wheel_indices), np.sort(self.caster_indices)])
+        platform_idx = np.concatenate(
+            [
+                self.base_indices,
+                np.sort(self.wheel_indices),
+                np.sort(self.caster_indices),
+                np.sort(self.steered_indices),
+            ]
+        )
         self.platform_indices = platform_idx.astype(int)
         self.arm_indices = np.setdiff1d(np.arange(self.n), self.platform_indices)
-        self.constraint = PlatformConstraint(m, self.platform, resolved, casters, self.mimic_joints, self._to_pin)
+        if isinstance(self.platform, SkidSteer):
+            self.constraint = SkidSteerConstraint(m, self.platform, resolved, self.mimic_joints, self._to_pin)
+        elif steered:
+            self.constraint = SteeredConstraint(
+                m, self.platform, resolved, casters, self.mimic_joints, self._to_pin, steered, self.coordinate_names
+            )
+        else:
+            self.constraint = PlatformConstraint(m, self.platform, resolved, casters, self.mimic_joints, self._to_pin)
+        #: The steered wheels (:class:`~mm_dyn.resolved.ResolvedSteered`), with their ``independent`` flags.
+        self.steered = getattr(self.constraint, "steered", ())
         self.k = self.constraint.k
         self.independent_indices = self.constraint.independent_indices
         self.nv = self.constraint.nv
@@ -236,7 +278,7 @@ class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin, Deriva
         not_inputs = {m.index for m in self.mimic_joints}
         not_inputs |= {self._index_of_joint(j) for j in self.passive_joints}
         not_inputs |= {i for c in casters if not c.actuated for i in (c.swivel_index, c.wheel_index)}
-        if len(resolved) or len(casters):
+        if len(resolved) or len(casters) or len(steered):
             not_inputs |= set(BASE)
         self.input_indices = np.array([i for i in range(self.n) if i not in not_inputs], dtype=int)
         self.input_names = tuple(self.coordinate_names[i] for i in self.input_indices)
@@ -262,9 +304,38 @@ class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin, Deriva
         """∂A/∂q_i ∈ R^{n×k×n}, exact: entry [i] is the derivative of :meth:`constraint_matrix` along q_i."""
         return self.constraint.matrix_partials(self._check_q(q))
 
-    def F(self, q: np.ndarray) -> np.ndarray:
-        """F(q) ∈ R^{n×nv}: q' = F(q) v, a basis of the null space of A(q) (Eq. 10)."""
+    def consistent_steering(self, q: np.ndarray) -> np.ndarray:
+        """q with every coordinated steering angle set to meet the others' instantaneous centre of rotation.
+
+        On a base with several steered wheels (:mod:`mm_dyn.steering`), the independent
+        steering angles (and a fixed axle) set the ICR; each coordinated steering angle
+        β_k is set, in closed form, to the angle nearest to q[β_k] whose axle line passes
+        through it. Returns a copy (equal to q where there are no coordinated wheels).
+        """
         q = self._check_q(q)
+        cons = self.constraint
+        return cons.consistent(q) if isinstance(cons, SteeredConstraint) else q.copy()
+
+    def _mimic_consistent(self, q: np.ndarray) -> np.ndarray:
+        # neutral() and random_configuration(): mimic joints, and the coordinated steering angles
+        q = super()._mimic_consistent(q)
+        cons = getattr(self, "constraint", None)
+        return cons.consistent(q) if isinstance(cons, SteeredConstraint) else q
+
+    def _check_steering(self, q: np.ndarray) -> None:
+        cb = self.constraint.caster_basis
+        if self.steered and cb is not None:
+            cb.check_consistent(q)
+
+    def F(self, q: np.ndarray) -> np.ndarray:
+        """F(q) ∈ R^{n×nv}: q' = F(q) v, a basis of the null space of A(q) (Eq. 10).
+
+        Raises:
+            InconsistentSteeringError: a coordinated steering angle disagrees with the others'
+                instantaneous centre of rotation (:meth:`consistent_steering` sets them).
+        """
+        q = self._check_q(q)
+        self._check_steering(q)
         return self.constraint.basis_at(q)
 
     def F_dot(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -309,10 +380,10 @@ class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin, Deriva
             PlatformError: the robot has casters or mimic joints, whose coordinates the wheel-free
                 (planning) form does not reconstruct yet.
         """
-        if len(self.casters) or len(self.mimic_joints):
+        if len(self.casters) or len(self.mimic_joints) or len(self.steered):
             raise PlatformError(
                 f"robot {self.name!r} has "
-                + ("casters" if len(self.casters) else "mimic joints")
+                + ("casters" if len(self.casters) else "steered wheels" if len(self.steered) else "mimic joints")
                 + ": the wheel-free kinematic coordinates used by planning do not reconstruct their "
                 "dependent coordinates yet; plan on a model without them (locked_joints=[...] for mimic joints) "
                 "or use the full dynamics (robot.F, simulate)"
@@ -406,6 +477,7 @@ class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin, Deriva
             lines.append(f"  locked joints: {shown}{more}")
         plat_mass = sum(m.inertias[j].mass for j in range(1, 4))
         wheel_ids = [w.joint_id for w in self.wheels] + [j for c in self.casters for j in (c.swivel_id, c.wheel_id)]
+        wheel_ids += [j for st in self.steered for j in (st.steer_id, *st.wheel_ids)]
         wheel_mass = sum(m.inertias[j].mass for j in wheel_ids)
         total = sum(m.inertias[j].mass for j in range(m.njoints))
         lines.append(
@@ -418,6 +490,18 @@ class MobileManipulator(CoordinatesMixin, KinematicsMixin, DynamicsMixin, Deriva
                 f"  wheel {w.joint}: {w.kind}, radius {w.radius:.4g} m, centre ({c[0]:.4g}, {c[1]:.4g}, {c[2]:.4g}) m, "
                 f"axle ({w.axis_in_platform[0]:.3g}, {w.axis_in_platform[1]:.3g}, {w.axis_in_platform[2]:.3g})"
                 + (f", roller angle {np.degrees(w.roller_angle):.4g} deg" if w.roller_angle is not None else "")
+            )
+        if getattr(self.constraint, "skid_steer", False):
+            c = self.constraint
+            lines.append(
+                f"  skid steer (ICR kinematic approximation): track {c.track:.4g} m, effective track "
+                f"{c.effective_track:.4g} m, ICR offset {c.icr_offset:.4g} m"
+            )
+        for st in self.steered:
+            role = "independent" if st.independent else "coordinated (ICR)"
+            lines.append(
+                f"  steered {st.steer} / {', '.join(st.wheels)}: {role} steering, radius {st.radius[0]:.4g} m, "
+                f"axis at ({st.axis_point[0]:.4g}, {st.axis_point[1]:.4g}) m"
             )
         for c in self.casters:
             lines.append(

@@ -87,6 +87,48 @@ class Trajectory:
         """Power delivered by the inputs τᵀ q'[inputs] at every sample, shape (N,) [W]."""
         return np.einsum("ij,ij->i", self.tau, self.qdot[:, self.robot.input_indices])
 
+    # -- ground contact (mm_dyn.contact), computed on first use ------------------------------------
+    @property
+    def ground(self):
+        """:class:`~mm_dyn.contact.series.GroundSeries` of the run: ground forces at every (q, v, τ) sample.
+
+        Computed on first use and kept (from the samples as they are then). Raises
+        :class:`~mm_dyn.exceptions.PlatformError` for a robot without a support polygon.
+        """
+        cached = self.__dict__.get("_ground_series")
+        if cached is None:
+            from .contact.series import ground_series  # noqa: PLC0415
+
+            cached = ground_series(self.robot, self.t, self.q, self.v, self.tau)
+            self.__dict__["_ground_series"] = cached
+        return cached
+
+    @property
+    def ground_forces(self) -> tuple:
+        """The :class:`~mm_dyn.contact.GroundForces` of every sample."""
+        return self.ground.forces
+
+    @property
+    def zmp(self) -> np.ndarray:
+        """Zero-moment point at every sample, shape (N, 3) [m]."""
+        return self.ground.zmp
+
+    @property
+    def tip_over_margin(self) -> np.ndarray:
+        """Signed tip-over margin at every sample, shape (N,) [m] (negative: tipping)."""
+        return self.ground.tip_over_margin
+
+    @property
+    def friction_utilisation(self) -> np.ndarray:
+        """|f_t| / (μ N) of every contact at every sample, shape (N, m) [-] (> 1: slipping)."""
+        return self.ground.friction_utilisation
+
+    def plot_stability(self, *, title: str = "", axes=None):
+        """ZMP path in the support polygon, tip-over margin and friction utilisation over time (matplotlib)."""
+        from .contact.series import plot_stability  # noqa: PLC0415
+
+        return plot_stability(self.ground, title=title, axes=axes)
+
 
 def _zero_controller(nu: int) -> Controller:
     z = np.zeros(nu)

@@ -1,10 +1,9 @@
-"""From URDF files to the Pinocchio model of a mobile manipulator.
+"""From a robot description to the Pinocchio model of a mobile manipulator.
 
-Helpers of :func:`mm_dyn.load` and :func:`mm_dyn.compose`: parse a URDF with
-Pinocchio (every failure becomes a :class:`~mm_dyn.exceptions.URDFError` naming
-the file), read its ``<mimic>`` tags, make frame names unique, put the planar
-base joints under the root link, lock joints (Pinocchio's
-``buildReducedModel``) and build the visual geometry.
+Helpers of :func:`mm_dyn.load` and :func:`mm_dyn.compose`, working on the one
+reading of each description (:mod:`mm_dyn.description`): make frame names
+unique, put the planar base joints under the root link, lock joints
+(Pinocchio's ``buildReducedModel``) and assemble the visual geometry.
 
 Names that clash: a URDF may use one name for a link and a joint (Unitree's z1
 has a link and a fixed joint ``gripperStator``). The link keeps the name as a
@@ -17,10 +16,8 @@ from __future__ import annotations
 
 import fnmatch
 import math
-import xml.etree.ElementTree as ET
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -83,44 +80,6 @@ def unique_frame_names(model: pin.Model) -> pin.Model:
     return model
 
 
-def read_mimics(path: Path) -> list[MimicSpec]:
-    """The ``<mimic>`` tags of a URDF file."""
-    try:
-        root = ET.parse(str(path)).getroot()
-    except ET.ParseError as exc:
-        raise URDFError(str(path), f"not well-formed XML: {exc}") from exc
-    out = []
-    for j in root.iter("joint"):
-        m = j.find("mimic")
-        if m is None:
-            continue
-        try:
-            mult = float(m.get("multiplier", 1.0))
-            off = float(m.get("offset", 0.0))
-        except ValueError as exc:
-            raise URDFError(str(path), f"joint {j.get('name')!r}: bad <mimic> multiplier/offset ({exc})") from exc
-        if not m.get("joint"):
-            raise URDFError(str(path), f"joint {j.get('name')!r}: <mimic> without a joint attribute")
-        out.append(MimicSpec(j.get("name"), m.get("joint"), mult, off))
-    return out
-
-
-def build_urdf_model(path: Path) -> pin.Model:
-    """Pinocchio model of a URDF file (fixed root), with unique frame names."""
-    if path.is_dir():
-        raise URDFError(str(path), "it is a directory, not a URDF file")
-    if not path.is_file():
-        raise URDFError(str(path), "no such file")
-    text = path.read_text(errors="replace")
-    if "<robot" not in text:
-        raise URDFError(str(path), "not a URDF file (no <robot> element)")
-    try:
-        model = pin.buildModelFromUrdf(str(path))
-    except (RuntimeError, ValueError, IndexError, KeyError) as exc:
-        raise URDFError(str(path), f"Pinocchio's URDF parser failed: {exc}") from exc
-    return unique_frame_names(model)
-
-
 def base_model() -> tuple[pin.Model, int]:
     """The planar base (``platform_x``, ``platform_y``, ``platform_yaw``) and its ``platform`` frame."""
     base = pin.Model()
@@ -142,33 +101,6 @@ def append(parent: pin.Model, child: pin.Model, frame: int, placement: pin.SE3, 
         return pin.appendModel(parent, child, frame, placement)
     except (RuntimeError, ValueError, IndexError, KeyError) as exc:
         raise URDFError(source, f"Pinocchio could not assemble the model: {exc}") from exc
-
-
-def wheel_radius_from_urdf(path: Path, joint: str) -> float | None:
-    """Radius of the largest cylinder (or, failing that, sphere) in the wheel link's collision or visual geometry."""
-    import yourdfpy
-
-    try:
-        urdf = yourdfpy.URDF.load(
-            str(path),
-            build_scene_graph=False,
-            load_meshes=False,
-            build_collision_scene_graph=False,
-            load_collision_meshes=False,
-        )
-    except Exception as exc:  # yourdfpy raises many types on malformed files
-        raise URDFError(str(path), f"yourdfpy could not read it: {exc}") from exc
-    j = urdf.joint_map.get(joint)
-    if j is None:
-        return None
-    link = urdf.link_map.get(j.child)
-    if link is None:
-        return None
-    geoms = [g.geometry for g in list(link.collisions) + list(link.visuals) if g.geometry is not None]
-    radii = [g.cylinder.radius for g in geoms if g.cylinder is not None]
-    if not radii:
-        radii = [g.sphere.radius for g in geoms if g.sphere is not None]
-    return max(radii) if radii else None
 
 
 def match_joints(model: pin.Model, patterns: Sequence[str], what: str) -> list[str]:
@@ -272,22 +204,18 @@ def prefixed(model: pin.Model, prefix: str, names: set[str]) -> pin.Model:
     return out
 
 
-def visual_from_urdf(model, base, frame, parts, dirs, locked_ids=(), qref=None) -> pin.GeometryModel:
-    """Visual geometry of base + appended URDF parts, built like the kinematic model.
+def visual_from_urdf(base, parts, locked_ids=(), qref=None) -> pin.GeometryModel:
+    """Visual geometry of base + appended descriptions, built like the kinematic model.
 
-    Each part is (urdf_path, model_parsed_from_it, model_to_append, placement, mount_frame_id[, prefix]);
+    Each part is (description, model_built_from_it, model_to_append, placement, mount_frame_id[, prefix]),
+    the description a :class:`~mm_dyn.description.Description` (its ``visual_geometry``);
     geometry names that an earlier part already uses get the part's prefix (default ``arm_``).
     With ``locked_ids``, the geometry follows the same ``buildReducedModel``.
     """
     geom = pin.GeometryModel()
     combined_model = base
-    for path, parsed, appended, placement, fid, *prefix in parts:
-        try:
-            g = pin.buildGeomFromUrdf(parsed, str(path), pin.GeometryType.VISUAL, package_dirs=dirs)
-        except (RuntimeError, ValueError) as exc:
-            raise URDFError(
-                str(path), f"its visual geometry could not be loaded ({exc}); pass package_dirs=[...]"
-            ) from exc
+    for desc, parsed, appended, placement, fid, *prefix in parts:
+        g = desc.visual_geometry(parsed)
         taken = {go.name for go in geom.geometryObjects}
         for i, go in enumerate(g.geometryObjects):
             if go.name in taken:  # e.g. the platform's and the arm's base_link_0

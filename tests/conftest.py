@@ -17,8 +17,35 @@ for _var in BLAS_THREAD_VARIABLES:
 
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
+from hypothesis import HealthCheck, settings  # noqa: E402
+from hypothesis.database import DirectoryBasedExampleDatabase  # noqa: E402
 
 import mm_dyn  # noqa: E402
+
+# Property tests over generated robots (tests/test_generated_robots.py). "mm_dyn" is the default
+# profile: a bounded number of robots per test (each test sets its own max_examples within this
+# budget, hypothesis_examples below), no deadline (the first robot of a test pays for imports).
+# "thorough" (pytest --hypothesis-profile thorough) draws 25 times as many. Failures are stored in .hypothesis/ at
+# the repository root and replayed first on the next run; the falsifying seed in the report
+# rebuilds the robot with mm_dyn.testing.random_robot(seed).
+_HYPOTHESIS_DB = DirectoryBasedExampleDatabase(os.path.join(os.path.dirname(__file__), "..", ".hypothesis", "examples"))
+_HYPOTHESIS_COMMON = {
+    "deadline": None,
+    "database": _HYPOTHESIS_DB,
+    "suppress_health_check": [HealthCheck.too_slow, HealthCheck.data_too_large],
+}
+settings.register_profile("mm_dyn", max_examples=20, **_HYPOTHESIS_COMMON)
+settings.register_profile("thorough", max_examples=500, **_HYPOTHESIS_COMMON)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "mm_dyn"))
+
+
+def hypothesis_examples(n: int) -> int:
+    """A property test's example count: ``n`` by default, 25 n under ``--hypothesis-profile thorough``.
+
+    Called when a test module is imported (collection), after pytest has loaded the profile.
+    """
+    return 25 * n if settings.get_current_profile_name() == "thorough" else n
+
 
 ROBOT_NAMES = ("planar_2dof", "omni_3dof", "omni_3dof_real", "omni_platform", "free_base", "tiago", "omni_ur5")
 

@@ -48,6 +48,28 @@ Parameters and where they come from
       0.12 m above the ground carrying a fork (0.2 kg) and a wheel of radius 0.04 m,
       width 0.02 m, 0.15 kg, whose centre trails the swivel axis by 0.03 m (the trail);
       no joint friction.
+``car_2dof`` (a car-like (Ackermann) mobile manipulator, Campion class (1,1)):
+    - chosen as plausible for a small car-like research base, not a product's data: platform box
+      0.8 x 0.5 x 0.15 m of 30 kg between 0.05 m and 0.2 m above the ground; wheelbase 0.5 m
+      (rear axle at x = -0.25 m, front at x = 0.25 m), track 0.44 m (wheels at y = +-0.22 m);
+      four wheels of radius 0.1 m, width 0.04 m, 1 kg; the front wheels on vertical steering
+      joints (knuckles of 0.3 kg) through their centres (zero trail), limits +-0.6 rad; the
+      planar_2dof arm (l1 = 0.5 m, l2 = 0.3 m, 2 kg and 1 kg) 0.25 m ahead of the centre;
+      no joint friction. The Ackermann tie of the two front angles is mm-dyn's ``CarLike``.
+``swerve_2dof`` (a swerve-drive mobile manipulator, class (1,2)):
+    - plausible values for an industrial swerve base: platform box 0.6 x 0.6 x 0.15 m of 25 kg;
+      four steering modules at (+-0.22, +-0.22) m, each a vertical continuous steering joint
+      0.2 m above the ground carrying a 0.5 kg module body and, on its axis, a wheel of radius
+      0.075 m, width 0.04 m, 0.8 kg (zero trail); the planar_2dof arm at 0.15 m ahead of the
+      centre; viscous damping 0.02 N m s on the wheels and steering joints.
+``pr2_base_2dof`` (a PR2-like base, class (1,2), with the planar arm):
+    - PR2's own layout of its four "casters" (values after the PR2 description, rounded):
+      modules at (+-0.2246, +-0.2246) m; each a vertical continuous ``*_caster_rotation_joint``
+      0.0282 m above the wheel axles, carrying the module body (3 kg) and two wheels
+      (``*_caster_l_wheel_joint``, ``*_caster_r_wheel_joint``) of radius 0.079 m, width 0.034 m,
+      0.44 kg at +-0.049 m along the module's axle from the rotation axis (zero trail); platform
+      box 0.668 x 0.668 x 0.2 m of 50 kg; the planar_2dof arm 0.1 m ahead of the centre; no
+      joint friction.
 ``omni_platform``: the ``omni_3dof`` platform alone (Table 1), with a massless
     ``arm_mount`` frame on its top plate at the arm's base, for mounting other arms
     (``mm_dyn.compose``).
@@ -483,6 +505,163 @@ def caster_2dof() -> str:
     return text.replace("</robot>\n", "".join(parts) + "</robot>\n")
 
 
+def _planar_arm(d: float, z_mount: float) -> list[str]:
+    """The planar_2dof arm (mount, link1, link2, tool) on base_link at (d, 0, z_mount)."""
+    l1, l2, m1, m2, rad = 0.5, 0.3, 2.0, 1.0, 0.025
+    parts = [
+        _link(
+            "arm_mount",
+            0.2,
+            (0, 0, 0.0125),
+            _inertia(1e-4, 1e-4, 1e-4),
+            _shape('<cylinder radius="0.04" length="0.025"/>', "0 0 0.0125", material="arm_blue"),
+        ),
+        _joint("arm_mount_joint", "fixed", "base_link", "arm_mount", f"{d} 0 {z_mount}"),
+    ]
+    for k, (length, mass, mat) in enumerate(((l1, m1, "arm_orange"), (l2, m2, "arm_blue")), start=1):
+        it, ia = _rod_inertia(mass, length, rad)
+        parts.append(
+            _link(
+                f"link{k}",
+                mass,
+                (length / 2, 0, 0),
+                _inertia(ia, it, it),
+                _shape(
+                    f'<cylinder radius="{rad}" length="{length}"/>', f"{length / 2} 0 0", "0 1.5707963267948966 0", mat
+                ),
+            )
+        )
+    parts.append(
+        _joint("joint1", "revolute", "arm_mount", "link1", "0 0 0.05", axis="0 0 1", limit=(-3.1416, 3.1416, 50, 5))
+    )
+    parts.append(
+        _joint("joint2", "revolute", "link1", "link2", f"{l1} 0 0", axis="0 0 1", limit=(-3.1416, 3.1416, 50, 5))
+    )
+    parts.append(
+        _link(
+            "tool",
+            0.0,
+            (0, 0, 0),
+            _inertia(0, 0, 0),
+            _geometry("visual", '<sphere radius="0.03"/>', "0 0 0", material="tool_red"),
+        )
+    )
+    parts.append(_joint("end_effector_joint", "fixed", "link2", "tool", f"{l2} 0 0"))
+    return parts
+
+
+def _box_base(name: str, m_p: float, lx: float, ly: float, lz: float, z_low: float) -> list[str]:
+    zc = z_low + lz / 2
+    return [
+        '<?xml version="1.0"?>\n',
+        f'<robot name="{name}">\n',
+        MATERIALS,
+        _link(
+            "base_link",
+            m_p,
+            (0, 0, zc),
+            _inertia(m_p * (ly**2 + lz**2) / 12, m_p * (lx**2 + lz**2) / 12, m_p * (lx**2 + ly**2) / 12),
+            _shape(f'<box size="{lx} {ly} {lz}"/>', f"0 0 {zc}", material="platform_grey"),
+        ),
+    ]
+
+
+def _steering(prefix, parent, xyz, mass, kind, damping=0.0, limit=None, size=0.05):
+    """A steering joint about the vertical and its module body (a small box centred on the axis)."""
+    return [
+        _link(
+            f"{prefix}_link",
+            mass,
+            (0, 0, 0),
+            _inertia(mass * size**2 / 6, mass * size**2 / 6, mass * size**2 / 6),
+            _shape(f'<box size="{size} {size} {size}"/>', "0 0 0", material="arm_blue"),
+        ),
+        _joint(f"{prefix}_joint", kind, parent, f"{prefix}_link", xyz, axis="0 0 1", damping=damping, limit=limit),
+    ]
+
+
+def car_2dof() -> str:
+    r, w, m_w = 0.1, 0.04, 1.0
+    parts = _box_base("car_2dof", 30.0, 0.8, 0.5, 0.15, 0.05)
+    for side, sy in (("left", 1), ("right", -1)):
+        parts.append(_cylinder_link(f"rear_{side}_wheel_link", m_w, w, r, "y", "wheel_black"))
+        parts.append(
+            _joint(
+                f"rear_{side}_wheel_joint",
+                "continuous",
+                "base_link",
+                f"rear_{side}_wheel_link",
+                f"-0.25 {sy * 0.22} {r}",
+                axis="0 1 0",
+            )
+        )
+        parts += _steering(
+            f"front_{side}_steer", "base_link", f"0.25 {sy * 0.22} {r}", 0.3, "revolute", limit=(-0.6, 0.6, 20, 3)
+        )
+        parts.append(_cylinder_link(f"front_{side}_wheel_link", m_w, w, r, "y", "wheel_black"))
+        parts.append(
+            _joint(
+                f"front_{side}_wheel_joint",
+                "continuous",
+                f"front_{side}_steer_link",
+                f"front_{side}_wheel_link",
+                "0 0 0",
+                axis="0 1 0",
+            )
+        )
+    parts += _planar_arm(0.25, 0.2)
+    parts.append("</robot>\n")
+    return "".join(parts)
+
+
+def swerve_2dof() -> str:
+    r, w, m_w, h = 0.075, 0.04, 0.8, 0.2
+    parts = _box_base("swerve_2dof", 25.0, 0.6, 0.6, 0.15, 0.1)
+    for name, sx, sy in (("fl", 1, 1), ("fr", 1, -1), ("rl", -1, 1), ("rr", -1, -1)):
+        parts += _steering(
+            f"{name}_steer", "base_link", f"{sx * 0.22} {sy * 0.22} {h}", 0.5, "continuous", damping=0.02
+        )
+        parts.append(_cylinder_link(f"{name}_wheel_link", m_w, w, r, "y", "wheel_black"))
+        parts.append(
+            _joint(
+                f"{name}_wheel_joint",
+                "continuous",
+                f"{name}_steer_link",
+                f"{name}_wheel_link",
+                f"0 0 {r - h}",
+                axis="0 1 0",
+                damping=0.02,
+            )
+        )
+    parts += _planar_arm(0.15, 0.25)
+    parts.append("</robot>\n")
+    return "".join(parts)
+
+
+def pr2_base_2dof() -> str:
+    r, w, m_w, off, lx = 0.079, 0.034, 0.44, 0.049, 0.2246
+    parts = _box_base("pr2_base_2dof", 50.0, 0.668, 0.668, 0.2, 0.13)
+    for name, sx, sy in (("fl", 1, 1), ("fr", 1, -1), ("bl", -1, 1), ("br", -1, -1)):
+        parts += _steering(
+            f"{name}_caster_rotation", "base_link", f"{sx * lx} {sy * lx} {r + 0.0282}", 3.0, "continuous", size=0.1
+        )
+        for side, oy in (("l", off), ("r", -off)):
+            parts.append(_cylinder_link(f"{name}_caster_{side}_wheel_link", m_w, w, r, "y", "wheel_black"))
+            parts.append(
+                _joint(
+                    f"{name}_caster_{side}_wheel_joint",
+                    "continuous",
+                    f"{name}_caster_rotation_link",
+                    f"{name}_caster_{side}_wheel_link",
+                    f"0 {oy} -0.0282",
+                    axis="0 1 0",
+                )
+            )
+    parts += _planar_arm(0.1, 0.33)
+    parts.append("</robot>\n")
+    return "".join(parts)
+
+
 def main() -> None:
     (HERE / "planar_2dof.urdf").write_text(planar_2dof())
     for name in TABLES:
@@ -490,6 +669,9 @@ def main() -> None:
     (HERE / "omni_platform.urdf").write_text(omni_3dof("omni_3dof", with_arm=False))
     (HERE / "mecanum_5dof.urdf").write_text(mecanum_5dof())
     (HERE / "caster_2dof.urdf").write_text(caster_2dof())
+    (HERE / "car_2dof.urdf").write_text(car_2dof())
+    (HERE / "swerve_2dof.urdf").write_text(swerve_2dof())
+    (HERE / "pr2_base_2dof.urdf").write_text(pr2_base_2dof())
 
 
 if __name__ == "__main__":

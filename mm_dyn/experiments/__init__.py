@@ -14,6 +14,7 @@ EXPERIMENTS: dict[str, str] = {
     "planning": "mm_dyn.experiments.planning",
     "robustness": "mm_dyn.experiments.robustness",
     "sliding-mode": "mm_dyn.experiments.sliding_mode",
+    "stability": "mm_dyn.experiments.stability",
     "two-step": "mm_dyn.experiments.two_step",
 }
 

@@ -55,7 +55,7 @@ def tracking_metrics(ee_error: np.ndarray, trajectory, input_names: Sequence[str
 
     Returns:
         ``ee_rms_m``, ``ee_max_m`` [m], the :func:`torque_metrics` [N·m], ``max_slip_m_per_s``
-        (largest |A(q) q'| along the run) and ``wall_time_s`` [s].
+        (largest |A(q) q'| along the run), ``wall_time_s`` [s] and the :func:`ground_metrics`.
     """
     slip = trajectory.constraint_violation()
     return {
@@ -64,7 +64,71 @@ def tracking_metrics(ee_error: np.ndarray, trajectory, input_names: Sequence[str
         **torque_metrics(trajectory.tau, input_names),
         "max_slip_m_per_s": float(np.abs(slip).max()) if slip.size else 0.0,
         "wall_time_s": trajectory.wall_time,
+        **ground_metrics(trajectory),
     }
+
+
+def ground_metrics(trajectory) -> dict:
+    """Tip-over and slip figures of a run (:mod:`mm_dyn.contact`), from the ground forces at every sample.
+
+    Returns:
+        ``min_tip_over_margin_m`` (smallest signed distance from the ZMP to the support polygon's
+        edge [m]; negative: the robot tips), ``max_friction_utilisation`` (largest |f_t| / (μ N) of any
+        wheel [-]; above 1 it slips; inf where a lifted wheel would have to carry traction),
+        ``min_normal_N`` (smallest wheel load [N]; negative: a wheel lifts) and ``friction_coefficient``;
+        None values and a ``ground_contact`` reason where the robot has no support polygon.
+    """
+    from ..exceptions import PlatformError  # noqa: PLC0415
+
+    try:
+        g = trajectory.ground
+    except PlatformError as exc:
+        return {
+            "min_tip_over_margin_m": None,
+            "max_friction_utilisation": None,
+            "min_normal_N": None,
+            "ground_contact": str(exc),
+        }
+    return {
+        "min_tip_over_margin_m": g.min_tip_over_margin,
+        "max_friction_utilisation": g.max_friction_utilisation,
+        "min_normal_N": g.min_normal,
+        "friction_coefficient": float(np.max(g.forces[0].friction_coefficient)) if g.forces else None,
+    }
+
+
+def motion_ground_metrics(trajectory) -> dict:
+    """:func:`ground_metrics` of a motion without inputs (a kinematic plan's :class:`~mm_dyn.Trajectory`).
+
+    The accelerations are finite differences of v over the samples and the inputs those that
+    produce them (:func:`mm_dyn.contact.series.ground_series_of_motion`): the loads of executing the
+    plan exactly, without external forces.
+    """
+    from ..contact.series import ground_series_of_motion  # noqa: PLC0415
+    from ..exceptions import PlatformError  # noqa: PLC0415
+
+    try:
+        series = ground_series_of_motion(trajectory.robot, trajectory.t, trajectory.q, trajectory.v)
+    except PlatformError as exc:
+        return {"min_tip_over_margin_m": None, "max_friction_utilisation": None, "ground_contact": str(exc)}
+    return {
+        "min_tip_over_margin_m": series.min_tip_over_margin,
+        "max_friction_utilisation": series.max_friction_utilisation,
+        "min_normal_N": series.min_normal,
+    }
+
+
+#: Table columns of :func:`ground_columns`.
+GROUND_HEADER: tuple[str, str] = ("min tip margin [cm]", "max friction use [-]")
+
+
+def ground_columns(metrics: dict) -> list:
+    """The run's minimum tip-over margin [cm] and maximum friction utilisation, for a table row."""
+    margin, util = metrics.get("min_tip_over_margin_m"), metrics.get("max_friction_utilisation")
+    return [
+        "n/a" if margin is None else float(margin) * 100.0,
+        "n/a" if util is None else ("inf" if not math.isfinite(util) else float(util)),
+    ]
 
 
 def claim(name: str, numerator: float, denominator: float, threshold: float, what: str) -> dict:
@@ -182,9 +246,13 @@ def export_animation(robot, trajectory, path: Path, reference) -> Path | None:
 
 
 __all__ = [
+    "GROUND_HEADER",
     "claim",
     "export_animation",
     "format_table",
+    "ground_columns",
+    "ground_metrics",
+    "motion_ground_metrics",
     "print_claims",
     "pyplot",
     "rms",

@@ -37,7 +37,18 @@ from ..simulation import simulate
 from . import planning as plan_exp
 from . import sliding_mode as sm_exp
 from . import two_step as ts_exp
-from ._report import format_table, pyplot, rms, save_figure, torque_metrics, vmax, write_metrics
+from ._report import (
+    GROUND_HEADER,
+    format_table,
+    ground_columns,
+    ground_metrics,
+    pyplot,
+    rms,
+    save_figure,
+    torque_metrics,
+    vmax,
+    write_metrics,
+)
 
 #: Choices of this experiment (written to metrics.json as "settings").
 SETTINGS: dict = {
@@ -181,6 +192,7 @@ def _section_52(t_final: float) -> tuple[dict, dict]:
                 **torque_metrics(traj.tau, plant.input_names),
                 "slip_max_m_per_s": _slip(traj),
                 "wall_time_s": traj.wall_time,
+                **ground_metrics(traj),
             }
             if cname == "mpc":
                 m.update(_mpc_metrics(ctrl))
@@ -246,6 +258,7 @@ def _section_53(t_final: float) -> tuple[dict, dict]:
                 **torque_metrics(traj.tau, robot.input_names),
                 "slip_max_m_per_s": _slip(traj),
                 "wall_time_s": traj.wall_time,
+                **ground_metrics(traj),
             }
             if cname == "mpc":
                 m.update(_mpc_metrics(ctrl))
@@ -461,6 +474,7 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
                         m["tau_rms_Nm"],
                         f"{m['solve_ms_median']:.1f} / {m['solve_cpu_ms_median']:.1f}" if c == "mpc" else "-",
                         m["slip_max_m_per_s"],
+                        *ground_columns(m),
                     ]
                 )
     print(
@@ -475,6 +489,7 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
                 "tau RMS [N·m]",
                 "solve median wall/cpu [ms]",
                 "slip max [m/s]",
+                *GROUND_HEADER,
             ],
             rows,
             f"MPC beside sliding mode (5.2) and two-step (5.3), {t_final:g} s runs",

@@ -29,7 +29,16 @@ import numpy as np
 
 from ..progress import step
 from ..robot import load
-from ._report import export_animation, format_table, pyplot, save_figure, write_metrics
+from ._report import (
+    GROUND_HEADER,
+    export_animation,
+    format_table,
+    ground_columns,
+    motion_ground_metrics,
+    pyplot,
+    save_figure,
+    write_metrics,
+)
 
 #: Choices the paper leaves open (written to metrics.json as "settings").
 SETTINGS: dict = {
@@ -427,6 +436,9 @@ def run(
     curves.append(("direct transcription", tr.t, np.array([tn.value(q) for q in qk_tr])))
     f4 = _figure_torque(robot, curves, out_dir / "fig4_torque.png", tasks[0].tf, note)
     metrics["figures"] = [f3.name, f4.name]
+    # tip-over and slip of executing each plan exactly (no end-effector force): mm_dyn.contact
+    for key, plan in (("initial_solution", initial), ("optimized", final), ("optimized_generic_start", generic.plan)):
+        metrics[key].update(motion_ground_metrics(plan.to_trajectory()))
     if html:
         path = export_animation(robot, final.to_trajectory(), out_dir / "planning.html", None)
         if path is not None:
@@ -447,12 +459,15 @@ def run(
                 m["task_costs"][1],
                 m["max_path_error_m"],
                 m["max_no_slip_violation_m_per_s"],
+                *ground_columns(m),
             ]
         )
-    rows.append(["transcription", tr.cost, tr.task_costs[0], tr.task_costs[1], tr.path_error, tr.no_slip_violation])
+    rows.append(
+        ["transcription", tr.cost, tr.task_costs[0], tr.task_costs[1], tr.path_error, tr.no_slip_violation, "-", "-"]
+    )
     print(
         format_table(
-            ["plan", "V_o", "mu1 int V1", "mu2 int V2", "max path err [m]", "max no-slip [m/s]"],
+            ["plan", "V_o", "mu1 int V1", "mu2 int V2", "max path err [m]", "max no-slip [m/s]", *GROUND_HEADER],
             rows,
             title="Section 5.1 double task (Eq. 53), planar_2dof",
         )

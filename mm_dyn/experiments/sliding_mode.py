@@ -37,9 +37,11 @@ from ..progress import step
 from ..robot import load
 from ..simulation import simulate
 from ._report import (
+    GROUND_HEADER,
     claim,
     export_animation,
     format_table,
+    ground_columns,
     print_claims,
     pyplot,
     rms,
@@ -277,6 +279,7 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
                     m["arm_joint_rms_rad"],
                     m["tau_peak_Nm"],
                     m["tau_rms_Nm"],
+                    *ground_columns(m),
                 ]
             )
         results[name] = {"q0": q0, **{c: runs[c]["metrics"] for c in runs}}
@@ -343,6 +346,7 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
                 "arm joints RMS [rad]",
                 "tau peak [N·m]",
                 "tau RMS [N·m]",
+                *GROUND_HEADER,
             ],
             rows,
             f"Section 5.2, plant {plant.name}, controllers on {est.name} ({t_final:g} s, dt = {dt:g} s, "

@@ -31,9 +31,11 @@ from ..progress import step
 from ..robot import load
 from ..simulation import simulate
 from ._report import (
+    GROUND_HEADER,
     claim,
     export_animation,
     format_table,
+    ground_columns,
     print_claims,
     pyplot,
     rms,
@@ -285,7 +287,16 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
             }
             runs[model] = {"traj": traj, "ee_error": ee_err, "output_error": y_err, "metrics": m}
             rows.append(
-                [task.name, model, m["ee_rms_m"], m["ee_max_m"], m["output_rms_m"], m["tau_peak_Nm"], m["tau_rms_Nm"]]
+                [
+                    task.name,
+                    model,
+                    m["ee_rms_m"],
+                    m["ee_max_m"],
+                    m["output_rms_m"],
+                    m["tau_peak_Nm"],
+                    m["tau_rms_Nm"],
+                    *ground_columns(m),
+                ]
             )
         results[task.name] = {
             "description": task.description,
@@ -335,7 +346,16 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
     write_metrics(out_dir, metrics)
     print(
         format_table(
-            ["task", "model", "ee RMS [m]", "ee max [m]", "output RMS [m]", "tau peak [N·m]", "tau RMS [N·m]"],
+            [
+                "task",
+                "model",
+                "ee RMS [m]",
+                "ee max [m]",
+                "output RMS [m]",
+                "tau peak [N·m]",
+                "tau RMS [N·m]",
+                *GROUND_HEADER,
+            ],
             rows,
             f"Section 5.3, two-step decoupling on {robot.name} ({t_final:g} s, dt = {dt:g} s)",
         )

@@ -45,6 +45,7 @@ from .costs import (  # noqa: E402
 from .mpc import MPCController  # noqa: E402
 from .optimizer import OptimizationResult, TrajectoryOptimizer  # noqa: E402
 from .replay import ReplayController  # noqa: E402
+from .stability import FrictionCost, MinNormalForceCost, ZMPMarginCost  # noqa: E402
 
 __all__ = [
     "INTEGRATORS",
@@ -52,10 +53,12 @@ __all__ = [
     "CrocoddylUnavailableError",
     "FramePlacementCost",
     "FramePositionCost",
+    "FrictionCost",
     "IntegratedReducedModel",
     "JointPositionLimits",
     "JointVelocityLimits",
     "MPCController",
+    "MinNormalForceCost",
     "OptimizationResult",
     "PlatformPoseCost",
     "ReducedDynamicsModel",
@@ -64,6 +67,7 @@ __all__ = [
     "TorqueRegularization",
     "TrajectoryOptimizer",
     "VelocityRegularization",
+    "ZMPMarginCost",
     "differential_action_model",
     "effort_limits",
     "integrated_action_model",

@@ -3,7 +3,9 @@
 ``study.json`` holds the study's description, the mm-dyn version and the time of every
 update, so that the records can be extended (more draws of the same seed stream) or a
 run that was interrupted resumed, without recomputing what exists. Files are written to
-a temporary name and renamed, so that an interruption never leaves a half-written table.
+a temporary name and renamed, so that an interruption never leaves a half-written table;
+``study.json``'s ``complete`` (with ``expected_records``) is true only once every run of the
+study is stored, so that the records of an interrupted run are not taken for the results.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ import json
 import os
 from pathlib import Path
 
+from ..exceptions import InvalidArgumentError
 from .errors import StudyMismatchError, require
 
 #: Columns that identify a run, then its outcome; conditions and metrics follow, sorted.
@@ -62,6 +65,22 @@ class RecordStore:
     def description(self) -> Path:
         return self.directory / "study.json"
 
+    def check_writable(self) -> None:
+        """Create the directory and write a probe file in it, before any run is computed.
+
+        Raises:
+            InvalidArgumentError: it cannot be created or written (a file in the way, no permission).
+        """
+        probe = self.directory / ".mm_dyn_write_test"
+        try:
+            self.directory.mkdir(parents=True, exist_ok=True)
+            probe.write_text("")
+            probe.unlink()
+        except OSError as exc:
+            raise InvalidArgumentError(
+                "out_dir", str(self.directory), f"a directory mm-dyn can create and write ({exc.strerror})"
+            ) from exc
+
     def load(self, spec=None):
         """The stored records (a DataFrame, empty if none).
 
@@ -80,6 +99,10 @@ class RecordStore:
                 raise StudyMismatchError(self.directory, diff)
         if not self.parquet.exists():
             return pd.DataFrame()
+        if spec is not None and not self.description.exists():
+            # records without their description (interrupted before study.json was first written):
+            # nothing says which study made them, so they are not reused
+            raise StudyMismatchError(self.directory, ["study.json (missing beside records.parquet)"])
         return pd.read_parquet(self.parquet)
 
     def save(self, df, spec, *, csv: bool = True, extra: dict | None = None) -> None:

@@ -110,14 +110,20 @@ class RobotSpec:
         wheels = d.get("wheels", [])
         if not isinstance(wheels, list | tuple) or not all(isinstance(w, str) for w in wheels):
             raise StudySpecError(f"{where}.wheels", wheels, "a list of wheel joint names")
-        return cls(
-            str(d["robot"]),
-            platform,
-            tuple(wheels),
-            d.get("wheel_radius"),
-            d.get("end_effector"),
-            bool(d.get("friction", True)),
-        )
+        if not isinstance(d["robot"], str) or not d["robot"]:
+            raise StudySpecError(f"{where}.robot", d["robot"], "a bundled robot name or a URDF path (a string)")
+        radius = d.get("wheel_radius")
+        if radius is not None and (
+            isinstance(radius, bool) or not isinstance(radius, int | float) or not 0 < radius < float("inf")
+        ):
+            raise StudySpecError(f"{where}.wheel_radius", radius, "a finite number > 0 [m]")
+        end_effector = d.get("end_effector")
+        if end_effector is not None and (not isinstance(end_effector, str) or not end_effector):
+            raise StudySpecError(f"{where}.end_effector", end_effector, "a frame name (a string)")
+        friction = d.get("friction", True)
+        if not isinstance(friction, bool):
+            raise StudySpecError(f"{where}.friction", friction, "true or false")
+        return cls(d["robot"], platform, tuple(wheels), radius, end_effector, friction)
 
     def to_dict(self) -> dict:
         d = {"robot": self.robot, "friction": self.friction}
@@ -245,8 +251,11 @@ class StudySpec:
         conditions = d.get("conditions", [])
         if not isinstance(conditions, list):
             raise StudySpecError("conditions", conditions, "an array of tables [[conditions]]")
+        name = d.get("name", "study")
+        if not isinstance(name, str) or not name:
+            raise StudySpecError("name", name, "a non-empty string")
         return cls(
-            str(d.get("name", "study")),
+            name,
             plant,
             model,
             tuple(controllers),
@@ -264,9 +273,13 @@ class StudySpec:
         """Read and check a TOML study file."""
         path = Path(path)
         try:
-            data = tomllib.loads(path.read_text())
+            data = tomllib.loads(path.read_text(encoding="utf-8"))
         except FileNotFoundError as exc:
             raise StudySpecError("file", str(path), "an existing TOML study file") from exc
+        except OSError as exc:  # a directory, no permission
+            raise StudySpecError("file", str(path), f"a readable TOML study file ({exc.strerror})") from exc
+        except UnicodeDecodeError as exc:
+            raise StudySpecError("file", str(path), f"a UTF-8 text file, as TOML is ({exc.reason})") from exc
         except tomllib.TOMLDecodeError as exc:
             raise StudySpecError("file", str(path), f"valid TOML ({exc})") from exc
         return cls.from_dict(data)

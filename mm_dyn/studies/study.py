@@ -91,7 +91,8 @@ def run_study(
 
     Raises:
         StudySpecError: a bad description (before any run).
-        StudyMismatchError: ``out_dir`` holds records of another study.
+        StudyMismatchError: ``out_dir`` holds records of another study (or records without study.json).
+        InvalidArgumentError: ``out_dir`` cannot be created or written (checked before any run).
     """
     start = time.perf_counter()
     if isinstance(spec, str | Path):
@@ -100,7 +101,14 @@ def run_study(
         spec = StudySpec.from_dict(spec)
     spec.validate()
     store = RecordStore(out_dir) if out_dir is not None else None
+    if store is not None:
+        store.check_writable()  # before minutes of runs, not at the first save
     old = store.load(spec) if store is not None else to_frame([])
+    expected = len(study_tasks(spec))
+
+    def progress_of(n: int) -> dict:  # study.json: complete only once every run is stored
+        return {"complete": n == expected, "expected_records": expected}
+
     done = set(old["run_id"]) if len(old) else set()
     records = old.to_dict("records") if len(old) else []
     tasks = [t for t in study_tasks(spec) if run_id(*t) not in done]
@@ -130,18 +138,18 @@ def run_study(
                 outcomes[rec["status"]] = outcomes.get(rec["status"], 0) + 1
                 bar.update(1, diverged=outcomes.get("diverged", 0), errors=outcomes.get("error", 0))
             if store is not None and time.perf_counter() - last >= checkpoint_s:
-                store.save(to_frame(records), spec, csv=False)
+                store.save(to_frame(records), spec, csv=False, extra=progress_of(len(records)))
                 last = time.perf_counter()
     except BaseException:  # Ctrl-C or a lost cluster: keep what was computed, for the next call
         if store is not None and computed:
-            store.save(to_frame(records), spec)
+            store.save(to_frame(records), spec, extra=progress_of(len(records)))
         raise
     finally:
         if bar is not None:
             bar.close()
     df = to_frame(records)
     if store is not None:
-        store.save(df, spec)
+        store.save(df, spec, extra=progress_of(len(records)))
     return StudyResult(
         spec, df, store.directory if store else None, computed, len(old), mode, time.perf_counter() - start
     )

@@ -117,6 +117,7 @@ class Viewer:
         self.lines: dict[str, np.ndarray] = {}
         self.animation = None
         self.animation_info: AnimationInfo | None = None
+        self.ground_drawing: dict | None = None  # what animate(..., stability=True) drew
         self.camera: tuple[np.ndarray, np.ndarray] | None = None
         self.ground = bool(ground)
         self.ground_step: float | None = None
@@ -289,6 +290,7 @@ class Viewer:
         repetitions: int = 1,
         trace: bool = True,
         max_frames: int = 3000,
+        stability: bool = False,
     ) -> AnimationInfo:
         """Store a trajectory as a meshcat animation (play/pause/scrub in the "Animations" controls).
 
@@ -308,6 +310,8 @@ class Viewer:
             repetitions: How many times it plays.
             trace: Draw the end-effector trace and the platform's path.
             max_frames: Upper bound on F (keeps the HTML small).
+            stability: Draw the support polygon, the ZMP and the contact forces over the
+                animation (:func:`mm_dyn.viz.ground.draw_ground`; a robot with a support polygon).
 
         Returns:
             The :class:`AnimationInfo` (frame count, times, paths drawn).
@@ -355,6 +359,10 @@ class Viewer:
             self.add_line("reference", _as_points("reference", reference, z0), COLORS["reference"])
             drawn.append("reference")
 
+        if stability:
+            from .ground import draw_ground  # noqa: PLC0415
+
+            self.ground_drawing = draw_ground(self, trajectory, times, animation)
         self.display(qs[0])
         stride = max(1, len(qs) // 40)
         extra = np.vstack([self.lines[n] for n in drawn]) if drawn else None

@@ -1,0 +1,283 @@
+"""Stability terms of the optimal-control problem: ZMP in the support polygon, friction, wheel loads.
+
+The terms see the ground forces of :meth:`~mm_dyn.MobileManipulator.ground_forces` at a node
+(x, τ) and penalise, as one-sided quadratic barriers ½ w Σ min(g_i, 0)² (zero where the
+inequality g_i ≥ 0 holds; Gauss-Newton derivatives as for the other terms):
+
+- :class:`ZMPMarginCost`: g_i = s_i(zmp) - margin for each support-polygon edge i, with s_i the
+  signed distance of the ZMP to the edge's line (inward positive) [m];
+- :class:`FrictionCost`: g_j = μ_j N_j - |f_t,j| for each wheel (utilisation ≤ 1) [N];
+- :class:`MinNormalForceCost`: g_j = N_j - N_min for each contact [N].
+
+Derivatives, analytically. In the platform frame every ground quantity depends on the body
+velocities ν = Ñ μ, their rates ν' and the joint angles only (gravity is vertical): it is a
+linear function of the generalised forces of a free-flyer copy of the body model,
+τ_ff = RNEA_ff(q_ff, ν_ff, ν'_ff) with the base at the identity pose (its first six entries are
+the wrench the floor must supply, in the platform frame). Pinocchio's RNEA derivatives give
+∂τ_ff/∂(q, ν, ν'); the chain rule through ν' = Ñ (Pᵀ v' + (Pᵀ)' v) and the full model's
+∂v'/∂(q, v, τ) (:meth:`~mm_dyn.MobileManipulator.forward_dynamics_derivatives`) gives the rest.
+Contacts must be bolted to the platform (no casters yet).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+
+from ..exceptions import InvalidArgumentError, PlatformError
+from .costs import CostTerm
+
+
+def free_flyer_body_model(robot) -> pin.Model:
+    """The robot's tree on a free-flyer base, continuous joints as 1-DOF revolute joints (nv = n + 3)."""
+    model = robot.model
+    out = pin.Model()
+    out.name = model.name + "_free_flyer"
+    out.gravity = model.gravity
+    base = out.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "platform_free_flyer")
+    out.appendBodyToJoint(base, model.inertias[1] + model.inertias[2] + model.inertias[3], pin.SE3.Identity())
+    for jid in range(4, model.njoints):
+        jm = model.joints[jid]
+        if jm.nq == 2:
+            jd = jm.createData()
+            jm.calc(jd, np.array([1.0, 0.0]))
+            axis = np.asarray(jd.S).reshape(6, -1)[3:, 0]
+            jm = pin.JointModelRevoluteUnaligned(axis / np.linalg.norm(axis))
+        parent = model.parents[jid]
+        new_parent = base if parent <= 3 else parent - 2
+        nid = out.addJoint(new_parent, jm, model.jointPlacements[jid], model.names[jid])
+        out.appendBodyToJoint(nid, model.inertias[jid], pin.SE3.Identity())
+    out.armature = np.concatenate([np.zeros(3), np.asarray(model.armature, dtype=float)])
+    return out
+
+
+class GroundTerms:
+    """The ground quantities at a node and their derivatives (shared by the stability terms of one robot).
+
+    Quantities: g = (F_z, M_x, M_y) of the contact wrench about the floor point below the
+    platform origin, in the platform frame [N, N·m]; the per-contact longitudinal and lateral
+    forces (2m,) [N]; the normal forces N = G⁺ g (m,) [N]; the ZMP in the platform frame (2,) [m].
+    """
+
+    def __init__(self, robot) -> None:
+        gm = robot._ground()
+        if not gm.fixed or gm._body is None:
+            raise PlatformError(
+                f"the stability terms need every contact bolted to the platform (robot {robot.name!r} has casters, "
+                "whose swivelling moves the support polygon): not available yet; use ground_forces to check a run"
+            )
+        self.robot = robot
+        self.gm = gm
+        self.model = free_flyer_body_model(robot)
+        self.data = self.model.createData()
+        n = robot.n
+        self.n = n
+        self.N0 = gm._body.N0  # ν = Ñ μ (constant without casters)
+        self.base_in_v = robot._base_in_v
+        # rows of τ_ff that are the planar body model's generalised forces (x_b, y_b, phi, joints)
+        self.planar_rows = np.r_[0, 1, 5, 6 : n + 3]
+        self.ff_cols = self.planar_rows  # ν -> ν_ff embedding: the same indices
+        self.E_rows = robot.input_indices
+        self.h = gm.floor
+        m = gm.m
+        self.m = m
+        self._key = None
+        self._value = None
+        # per contact: traction or not; polygon in the platform frame
+        self.traction = np.array([c.n_traction > 0 for c in gm.contacts])
+        verts = gm._points_b[gm._hull, :2]
+        d = np.roll(verts, -1, axis=0) - verts
+        d /= np.linalg.norm(d, axis=1)[:, None]
+        self.vertices = verts
+        self.inward = np.column_stack([-d[:, 1], d[:, 0]])
+
+    def evaluate(self, q: np.ndarray, v: np.ndarray, u: np.ndarray):
+        """(values, jacobians) with values = dict(g, ll, normal, zmp) and each Jacobian (rows, n + nv + nu)."""
+        key = (q.tobytes(), v.tobytes(), u.tobytes())
+        if key == self._key:
+            return self._value
+        robot = self.robot
+        n, nv, nu = robot.n, robot.nv, robot.nu
+        fdd = robot.forward_dynamics_derivatives(q, v, u)
+        vdot = fdd.vdot
+        phi = float(q[2])
+        c, s = math.cos(phi), math.sin(phi)
+        # μ = Pᵀ v, μ' = Pᵀ v' + (Pᵀ)' v, with their derivatives in (q, v, τ): columns [q | v | τ]
+        ncol = n + nv + nu
+        mu, mudot = v.copy(), vdot.copy()
+        dmu = np.zeros((nv, ncol))
+        dmu[:, n : n + nv] = np.eye(nv)
+        dmudot = np.zeros((nv, ncol))
+        dmudot[:, :n] = fdd.dvdot_dq
+        dmudot[:, n : n + nv] = fdd.dvdot_dv
+        dmudot[:, n + nv :] = fdd.dvdot_dtau
+        if self.base_in_v:
+            R = np.array([[c, s], [-s, c]])  # Pᵀ on the base rates
+            dR = np.array([[-s, c], [-c, -s]])  # ∂Pᵀ/∂phi
+            w = float(v[2])
+            mu[:2] = R @ v[:2]
+            dmu[:2] = R @ dmu[:2]
+            dmu[:2, 2] += dR @ v[:2]
+            mudot[:2] = R @ vdot[:2] + w * (dR @ v[:2])
+            dmd = R @ dmudot[:2]
+            dmd[:, 2] += dR @ vdot[:2] + w * (np.array([[-c, -s], [s, -c]]) @ v[:2])
+            dmd[:, n : n + 2] += w * dR
+            dmd[:, n + 2] += dR @ v[:2]
+            dmudot[:2] = dmd
+        nu_b = self.N0 @ mu
+        nudot = self.N0 @ mudot
+        dnu = self.N0 @ dmu
+        dnudot = self.N0 @ dmudot
+        # the free-flyer body model at the identity base pose
+        nq_ff = self.model.nq
+        q_ff = np.zeros(nq_ff)
+        q_ff[6] = 1.0
+        q_ff[7:] = q[3:]
+        v_ff = np.zeros(n + 3)
+        a_ff = np.zeros(n + 3)
+        v_ff[self.ff_cols] = nu_b
+        a_ff[self.ff_cols] = nudot
+        model, data = self.model, self.data
+        tau_ff = pin.rnea(model, data, q_ff, v_ff, a_ff).copy()
+        dtdq, dtdv, M = pin.computeRNEADerivatives(model, data, q_ff, v_ff, a_ff)
+        M = np.triu(M) + np.triu(M, 1).T
+        # dτ_ff/d(q, v, τ): joint angles (q[3:] -> ff tangent 6:), ν and ν'
+        dtau = dtdv[:, self.ff_cols] @ dnu + M[:, self.ff_cols] @ dnudot
+        dtau[:, 3:n] += dtdq[:, 6:]
+        # the planar rows minus E τ - D ν
+        rb = tau_ff[self.planar_rows]
+        drb = dtau[self.planar_rows].copy()
+        if robot._has_friction:
+            rb = rb + robot.damping * nu_b
+            drb += robot.damping[:, None] * dnu
+        rb[self.E_rows] -= u
+        drb[self.E_rows, n + nv + np.arange(nu)] -= 1.0
+        h = self.h
+        fx, fy, fz, mx, my = tau_ff[:5]
+        g = np.array([fz, mx + h * fy, my - h * fx])
+        dg = np.vstack([dtau[2], dtau[3] + h * dtau[1], dtau[4] - h * dtau[0]])
+        W = self.gm._W
+        ll = W @ rb
+        dll = W @ drb
+        Gp = self.gm._Gp
+        normal = Gp @ g
+        dnormal = Gp @ dg
+        zmp = np.array([-g[2] / g[0], g[1] / g[0]])
+        dzmp = np.vstack([(-dg[2] - zmp[0] * dg[0]) / g[0], (dg[1] - zmp[1] * dg[0]) / g[0]])
+        out = ({"g": g, "ll": ll, "normal": normal, "zmp": zmp}, {"g": dg, "ll": dll, "normal": dnormal, "zmp": dzmp})
+        self._key, self._value = key, out
+        return out
+
+
+class _GroundInequality(CostTerm):
+    """½ w Σ_i min(g_i(x, τ), 0)²: one-sided barrier on ground inequalities g ≥ 0 (base class)."""
+
+    def bind(self, robot) -> None:
+        super().bind(robot)
+        cached = getattr(robot, "_ground_terms", None)
+        if cached is None or cached.gm is not robot._ground():
+            cached = GroundTerms(robot)
+            robot.__dict__["_ground_terms"] = cached
+        self.terms = cached
+
+    def _inequality(self, values, jacobians) -> tuple[np.ndarray, np.ndarray]:
+        raise NotImplementedError
+
+    def residual(self, q, v, u):
+        if u is None:
+            return np.zeros(0)
+        values, jac = self.terms.evaluate(q, v, u)
+        gi, _ = self._inequality(values, jac)
+        return np.minimum(gi, 0.0)
+
+    def residual_jacobians(self, q, v, u):
+        r = self.robot
+        n, nv = r.n, r.nv
+        if u is None:
+            return np.zeros(0), np.zeros((0, n)), np.zeros((0, nv)), None
+        values, jac = self.terms.evaluate(q, v, u)
+        gi, G = self._inequality(values, jac)
+        active = gi < 0.0
+        res = np.where(active, gi, 0.0)
+        G = G * active[:, None]
+        return res, G[:, :n], G[:, n : n + nv], G[:, n + nv :]
+
+
+class ZMPMarginCost(_GroundInequality):
+    """ZMP inside the support polygon by at least ``margin``: g_i = s_i(zmp) - margin ≥ 0 per edge.
+
+    Args:
+        margin: Required distance from the ZMP to every edge [m] (≥ 0).
+        weight: w [1/m²].
+    """
+
+    name = "zmp_margin"
+
+    def __init__(self, margin: float = 0.02, weight: float = 1e4) -> None:
+        super().__init__(weight)
+        margin = float(margin)
+        if not math.isfinite(margin) or margin < 0:
+            raise InvalidArgumentError("margin", margin, "a distance ≥ 0 [m] from the ZMP to the polygon's edges")
+        self.margin = margin
+
+    def _inequality(self, values, jac):
+        t = self.terms
+        s = np.einsum("ij,ij->i", t.inward, values["zmp"] - t.vertices)
+        return s - self.margin, t.inward @ jac["zmp"]
+
+
+class FrictionCost(_GroundInequality):
+    """Friction utilisation ≤ 1 at every wheel: g_j = μ_j N_j - |f_t,j| ≥ 0 [N].
+
+    Args:
+        weight: w [1/N²].
+        margin: Required reserve as a fraction of μ N: g_j = (1 - margin) μ_j N_j - |f_t,j| (0 ≤ margin < 1).
+    """
+
+    name = "friction"
+
+    def __init__(self, weight: float = 1e-2, margin: float = 0.0) -> None:
+        super().__init__(weight)
+        margin = float(margin)
+        if not math.isfinite(margin) or not 0.0 <= margin < 1.0:
+            raise InvalidArgumentError("margin", margin, "a fraction 0 <= margin < 1 of the friction limit")
+        self.margin = margin
+
+    def _inequality(self, values, jac):
+        t = self.terms
+        m = t.m
+        L, A = values["ll"][:m], values["ll"][m:]
+        dL, dA = jac["ll"][:m], jac["ll"][m:]
+        ft = np.hypot(L, A)
+        safe = np.where(ft > 0, ft, 1.0)
+        dft = (L[:, None] * dL + A[:, None] * dA) / safe[:, None]
+        mu = t.gm.mu * (1.0 - self.margin)
+        g = mu * values["normal"] - ft
+        G = mu[:, None] * jac["normal"] - dft
+        return g[t.traction], G[t.traction]
+
+
+class MinNormalForceCost(_GroundInequality):
+    """A minimum load on every contact: g_j = N_j - N_min ≥ 0 [N] (no wheel lifts or goes light).
+
+    Args:
+        minimum: N_min [N] (≥ 0).
+        weight: w [1/N²].
+    """
+
+    name = "min_normal_force"
+
+    def __init__(self, minimum: float = 0.0, weight: float = 1e-2) -> None:
+        super().__init__(weight)
+        minimum = float(minimum)
+        if not math.isfinite(minimum) or minimum < 0:
+            raise InvalidArgumentError("minimum", minimum, "a load N_min ≥ 0 [N]")
+        self.minimum = minimum
+
+    def _inequality(self, values, jac):
+        return values["normal"] - self.minimum, jac["normal"]
+
+
+__all__ = ["FrictionCost", "GroundTerms", "MinNormalForceCost", "ZMPMarginCost", "free_flyer_body_model"]

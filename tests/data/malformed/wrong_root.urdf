@@ -1,0 +1,1 @@
+<sdf><robot name='x'/></sdf>

@@ -1,0 +1,51 @@
+"""``mm-dyn reproduce stability --quick``: the tip-over and slip limits of the three models."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import mm_dyn
+from mm_dyn.experiments import stability
+from mm_dyn.experiments._report import ground_metrics
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("stability")
+    return out, stability.run(out, quick=True)
+
+
+def test_quick_run_writes_its_limits(quick_run):
+    out, metrics = quick_run
+    assert json.loads((out / "metrics.json").read_text())["experiment"] == "stability"
+    for name in metrics["figures"]:
+        assert (out / name).is_file()
+    limits = metrics["limits"]
+    for criterion in ("slips", "tips"):
+        full = limits["full"][criterion]
+        assert full["limit_Nm"] is not None
+        lo, hi = full["bracket_Nm"]
+        assert abs(lo) < abs(hi)
+        # the partial-state models' predicted limits differ from the full model's (the table states by how much)
+        for model in ("no_coupling", "decoupled"):
+            rel = limits[model][criterion]["relative_to_full"]
+            assert rel is not None
+    assert abs(limits["decoupled"]["tips"]["relative_to_full"]) > 0.05
+
+
+def test_the_full_limit_holds_in_an_independent_simulation(quick_run):
+    """mm_dyn.simulate (its own RK4) and the Trajectory's ground series on both sides of the full tip-over bracket."""
+    _, metrics = quick_run
+    lo, hi = metrics["limits"]["full"]["tips"]["bracket_Nm"]
+    robot = stability.make_robot()
+    q0, v0 = stability.initial_state(robot)
+    s = metrics["settings"]
+    margins = {}
+    for T in (lo, hi):
+        traj = mm_dyn.simulate(robot, stability.controller(robot, q0, T), q0, v0, s["t_final_s"], s["dt_s"])
+        margins[T] = ground_metrics(traj)["min_tip_over_margin_m"]
+    assert margins[lo] >= 0 > margins[hi]
+    assert np.isfinite(list(margins.values())).all()
