@@ -126,7 +126,8 @@ class TwoStepController(Controller):
     Raises:
         SingularConfigurationError: the set point lies on the wheel axis (l_x = 0); at a
             call, M* singular (the arm at a singular configuration).
-        ControlLawNotApplicableError: m ≠ nv.
+        ControlLawNotApplicableError: m ≠ nv, or a steered base of degree of mobility 1 (car-like,
+            swerve, PR2-type: M* is singular at every configuration).
         InvalidArgumentError, ShapeError: references or gains inconsistent.
     """
 
@@ -149,6 +150,17 @@ class TwoStepController(Controller):
         max_condition: float = 1e8,
     ) -> None:
         super().__init__(robot, model)
+        delta_m = getattr(robot.constraint, "delta_m", None)  # steered bases (mm_dyn.steered_constraint)
+        if delta_m is not None and delta_m < 2:
+            raise ControlLawNotApplicableError(
+                "TwoStepController",
+                f"robot {robot.name!r} is a steered base ({type(robot.platform).__name__}) with degree of mobility "
+                f"{delta_m}: its platform moves along the {delta_m} mobility input(s) alone (the steering rates turn "
+                "the wheels but move no point of the platform), so the set point's velocity spans fewer than the 2 "
+                "directions the law decouples and M* (Eq. 64a) is singular at every configuration; the law needs a "
+                "platform of mobility 2 (a differential drive, or a steered wheel with casters) or 3; plan the motion "
+                "instead (mm_dyn.optimal_control TrajectoryOptimizer or the MPC)",
+            )
         sp = np.asarray(set_point, dtype=float).ravel()
         if sp.shape != (2,) or not np.isfinite(sp).all():
             raise ShapeError("set_point", (2,), sp.shape, "(l_x, l_y) in the platform frame [m]")

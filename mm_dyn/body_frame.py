@@ -202,7 +202,6 @@ class BodyFrameDynamics:
         self.A = np.asfortranarray(A)
         self.gamma = np.zeros(len(dependent))  # constraint drift, A ν' + γ = 0
         self.qb = np.empty(model.nq)  # (x, y, cos phi, sin phi, the joint angles)
-        self._small = n <= 16
         self._q_rest = np.r_[0, 1, 3:n]
         self._qb_rest = np.r_[0, 1, 4 : n + 1]
         #: The coordinates of q that v holds (the folded tree's, where the wheels fold), shape (nv,).
@@ -302,8 +301,8 @@ class BodyFrameDynamics:
         qb[2] = c
         qb[3] = s
         model, data = self.model, self.data
-        if self._small:  # one call (its computeAllTerms does more than CRBA and RNEA: cheap on small trees)
-            return pin.forwardDynamics(model, data, qb, nu, tau_b, self.A, self.gamma)
+        # CRBA and the bias forces, then the solve: about a fifth cheaper than the one call of
+        # pin.forwardDynamics(model, data, qb, nu, ...), whose computeAllTerms does more (Jacobians, CoM)
         pin.crba(model, data, qb)
         pin.nonLinearEffects(model, data, qb, nu)
         return pin.forwardDynamics(model, data, tau_b, self.A, self.gamma)

@@ -210,6 +210,13 @@ class CasterBasis:
         self.base_in_v = base_in_v
         self._nu_b = np.ascontiguousarray(N0[:3])  # ν_b = N0[:3] mu (constant)
         self._rows = np.array([i for g in casters for i in (g.swivel_index, g.wheel_index)], dtype=int)
+        #: The swivel angles Ñ depends on, in the order of the casters.
+        self.configuration_indices = tuple(g.swivel_index for g in casters)
+        # G_c(β) ν_b = H0 + cos(σβ) Hc + sin(σβ) Hs per caster (CasterGeometry.affine), shape (n_c, 2, nv) each
+        affine = [g.affine() for g in casters]
+        self._H = [np.array([a[j] @ self._nu_b for a in affine]).reshape(len(casters), 2, -1) for j in range(3)]
+        self._sign = np.array([g.sign for g in casters], dtype=float)
+        self._swivels = np.array(self.configuration_indices, dtype=int)
 
     def body(self, q: np.ndarray) -> np.ndarray:
         """Ñ(β) ∈ R^{n×nv}."""
@@ -239,6 +246,33 @@ class CasterBasis:
         drift = np.zeros(N.shape[0])
         drift[self._rows] = np.repeat(G[0::2] @ nu_b, 2) * (dG @ nu_b)
         return N, N @ mu, drift
+
+    def stacked_jet(self, q: np.ndarray, second: bool = True):
+        """(Ñ, ∂Ñ/∂β, ∂²Ñ/∂β², None) at q, the partials stacked over :attr:`configuration_indices`.
+
+        Shapes (n, nv), (p, n, nv), (p, p, n, nv). From the affine form G = G0 + cos(σβ) Gc +
+        sin(σβ) Gs of each caster's rows (:meth:`CasterGeometry.affine`): ∂G/∂β = σ (cos(σβ) Gs -
+        sin(σβ) Gc) and ∂²G/∂β² = -(cos(σβ) Gc + sin(σβ) Gs) (σ² = 1), every caster at once; the
+        mixed partials are zero (each caster's rows depend on its own β). Equal to
+        :meth:`body_and_partials` and :meth:`second_partials` to rounding.
+        """
+        H0, Hc, Hs = self._H
+        sb = self._sign * q[self._swivels]
+        c, s = np.cos(sb)[:, None, None], np.sin(sb)[:, None, None]
+        n, nv = self.N0.shape
+        p = len(self.casters)
+        N = self.N0.copy()
+        N[self._rows] = (H0 + c * Hc + s * Hs).reshape(2 * p, nv)
+        ar = np.arange(p)
+        dN = np.zeros((p, n, nv))
+        dN[ar, self._swivels] = (self._sign[:, None, None] * (c * Hs - s * Hc))[:, 0]
+        dN[ar, self._rows[1::2]] = (self._sign[:, None, None] * (c * Hs - s * Hc))[:, 1]
+        d2N = np.zeros((p, p, n, nv))
+        if second:
+            dd = -(c * Hc + s * Hs)
+            d2N[ar, ar, self._swivels] = dd[:, 0]
+            d2N[ar, ar, self._rows[1::2]] = dd[:, 1]
+        return N, dN, d2N, None
 
     def second_partials(self, q: np.ndarray) -> dict[int, np.ndarray]:
         """{swivel index i: ∂²Ñ/∂β_i²} (∂²Ñ/∂β_i∂β_j = 0 for i ≠ j: each caster's rows depend on its own β)."""

@@ -26,9 +26,12 @@ The basis is F = T(phi) Ñ(β) P(phi)ᵀ in closed form (:mod:`mm_dyn.caster_bas
 with the generator 𝒟(X) = J X + X Jᵀ of the rotation (J = [[0, -1], [1, 0]] on
 the base rows, and on the base columns when v holds the base rates),
 ∂^a/∂phi^a ∂^b/∂β^b F = T 𝒟^a(∂^b Ñ/∂β^b) Pᵀ, all exact: Ñ's caster rows and their
-first two β-derivatives are closed forms (:meth:`~mm_dyn.caster_basis.CasterGeometry.rows_second`).
+first two β-derivatives are closed forms (affine in (cos σβ, sin σβ):
+:meth:`~mm_dyn.caster_basis.CasterBasis.stacked_jet`).
 With steered wheels Ñ(β) is :class:`~mm_dyn.steering.SteeredBasis`, whose coordinated steering
 angles couple the β's: its mixed partials ∂²Ñ/∂β_i∂β_j enter as well. No finite differences.
+The partials are stacked arrays (:attr:`BasisJet.dF_stack`, :attr:`BasisJet.d2F_stack`), so that
+every sum over k above is one array product.
 """
 
 from __future__ import annotations
@@ -107,19 +110,10 @@ def basis_jet(constraint, q: np.ndarray) -> BasisJet:
         return BasisJet(Fk + c * Fc + s * Fs, (2,), (c * Fs - s * Fc)[None], (-c * Fc - s * Fs)[None, None])
     cb = constraint.caster_basis
     base_in_v = cb.base_in_v
-    stacked = getattr(cb, "stacked_jet", None)
-    if stacked is not None:
-        # steered bases (mm_dyn.steering): the coordinated steering angles couple the β's, ∂²Ñ/∂β_i∂β_j ≠ 0
-        N, dN, d2N, _ = stacked(q)
-        cfg = tuple(cb.configuration_indices)
-    else:
-        N, parts = cb.body_and_partials(q)
-        cfg = tuple(parts)
-        dN = np.array([parts[i] for i in cfg]).reshape(len(cfg), *N.shape)
-        d2N = np.zeros((len(cfg), *dN.shape))
-        seconds = cb.second_partials(q)  # casters: each on its own rows, no mixed partials
-        for a, i in enumerate(cfg):
-            d2N[a, a] = seconds[i]
+    # casters (mm_dyn.caster_basis) and steered wheels (mm_dyn.steering), whose coordinated steering
+    # angles couple the β's (∂²Ñ/∂β_i∂β_j ≠ 0): Ñ and its partials stacked over the angles
+    N, dN, d2N, _ = cb.stacked_jet(q)
+    cfg = tuple(cb.configuration_indices)
     m = 1 + len(cfg)
     S1 = np.empty((m, *N.shape))
     S1[0] = _generator(N, base_in_v)
@@ -153,9 +147,10 @@ def kinematics(constraint, q: np.ndarray, v: np.ndarray) -> _Kinematics:
     qd = qdot[idx]
     P = np.zeros((n, n))
     P[:, idx] = (jet.dF_stack @ v).T  # T_k v
-    Fdot = np.tensordot(qd, jet.dF_stack, 1)  # Σ_k T_k q'_k
+    m = len(idx)
+    Fdot = qd.dot(jet.dF_stack.reshape(m, -1)).reshape(F.shape)  # Σ_k T_k q'_k
     H = np.zeros((n, n))
-    H[:, idx] = np.einsum("jkn,k->nj", jet.d2F_stack @ v, qd)  # Σ_k ∂²F/∂q_j∂q_k v q'_k
+    H[:, idx] = (qd @ (jet.d2F_stack @ v)).T  # Σ_k ∂²F/∂q_j∂q_k v q'_k
     return _Kinematics(jet, qdot, P, Fdot, Fdot @ v, H + P @ P)
 
 

@@ -129,6 +129,18 @@ def _beta(line: AxleLine, q: np.ndarray) -> float:
     return float(q[line.index]) if line.index >= 0 else 0.0
 
 
+def _jet_scalars(line: tuple[float, ...], q: np.ndarray) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """(l, l') of :meth:`AxleLine.jet` in Python floats, from :attr:`Concurrency._line_scalars`."""
+    index, ax, ay, px, py, sg = line
+    if index < 0:
+        return (-ay, ax, -ay * px + ax * py), (0.0, 0.0, 0.0)
+    b = sg * float(q[index])
+    c, s = math.cos(b), math.sin(b)
+    mx, my = -(s * ax + c * ay), c * ax - s * ay  # z × n(β)
+    dx, dy = -sg * my, sg * mx
+    return (mx, my, mx * px + my * py), (dx, dy, dx * px + dy * py)
+
+
 @dataclass(frozen=True)
 class Concurrency:
     """The concurrency condition g_k = det[l_i; l_j; l_k] = 0 of a coordinated steered wheel k.
@@ -184,6 +196,16 @@ class Concurrency:
             out.append((factor, combos[:, 0] % 2, combos[:, 1] % 2, combos[:, 2] % 2))
         return out
 
+    @functools.cached_property
+    def _flat_tables(self):
+        """:attr:`_tables` as (factor, index into D.ravel()) per order: one take instead of three index arrays."""
+        return tuple((f, a * 4 + b * 2 + c) for f, a, b, c in self._tables)
+
+    @functools.cached_property
+    def _line_scalars(self) -> tuple[tuple[float, ...], ...]:
+        """Per line (index, a_x, a_y, p_x, p_y, σ) as Python numbers, for :func:`_jet_scalars`."""
+        return tuple((ln.index, *ln.axle.tolist(), *ln.point.tolist(), float(ln.sign)) for ln in self.lines)
+
     def evaluate(self, q: np.ndarray, third: bool = True) -> ConcurrencyJet:
         """g_k's first three derivatives over its three lines and the mismatch, at q (one call per evaluation).
 
@@ -191,17 +213,23 @@ class Concurrency:
         derivative of orders (o_i, o_j, o_k) is ± D[o_i mod 2, o_j mod 2, o_k mod 2], negative once per
         order ≥ 2; a fixed line's derivatives are zero. ``third=False`` leaves g3 out (zeros).
         """
-        L = [ln.jet(_beta(ln, q)) for ln in self.lines]
-        D = np.einsum("ijk,pi,qj,rk->pqr", _EPS, L[0], L[1], L[2])
-        t1, t2, t3 = self._tables
-        g1 = t1[0] * D[t1[1], t1[2], t1[3]]
-        g2 = (t2[0] * D[t2[1], t2[2], t2[3]]).reshape(3, 3)
-        g3 = (t3[0] * D[t3[1], t3[2], t3[3]]).reshape(3, 3, 3) if third else np.zeros((3, 3, 3))
-        (a0, a1, a2), (b0, b1, b2) = L[0][0].tolist(), L[1][0].tolist()
+        (li, dli), (lj, dlj), (lk, dlk) = (_jet_scalars(g, q) for g in self._line_scalars)
+        # D[a, b, c] = l_i^(a) · (l_j^(b) × l_k^(c)), in scalars (cheaper than an einsum or np.cross), flat
+        X = [
+            (y1 * z2 - y2 * z1, y2 * z0 - y0 * z2, y0 * z1 - y1 * z0)
+            for y0, y1, y2 in (lj, dlj)
+            for z0, z1, z2 in (lk, dlk)
+        ]
+        D = np.array([x0 * u0 + x1 * u1 + x2 * u2 for u0, u1, u2 in (li, dli) for x0, x1, x2 in X])
+        (f1, i1), (f2, i2), (f3, i3) = self._flat_tables
+        g1 = f1 * D[i1]
+        g2 = (f2 * D[i2]).reshape(3, 3)
+        g3 = (f3 * D[i3]).reshape(3, 3, 3) if third else np.zeros((3, 3, 3))
+        (a0, a1, a2), (b0, b1, b2) = li, lj
         w0, w1, w2 = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0  # l_i × l_j
-        pk = self.lines[2].point
-        nu = math.hypot(w0 + w2 * pk[0], w1 + w2 * pk[1])
-        mis = abs(float(D[0, 0, 0])) / nu if nu > 1e-12 else 0.0
+        px, py = self._line_scalars[2][3:5]
+        nu = math.hypot(w0 + w2 * px, w1 + w2 * py)
+        mis = abs(float(D[0])) / nu if nu > 1e-12 else 0.0
         return ConcurrencyJet(tuple(ln.index for ln in self.lines), g1, g2, g3, mis)
 
     def solve(self, q: np.ndarray) -> float:
@@ -217,6 +245,11 @@ class Concurrency:
         # the same line every half turn: the candidate nearest to the current angle
         k = round((cur - beta0) / math.pi)
         return beta0 + k * math.pi
+
+
+def _index_arrays(entries: list[tuple[int, ...]]) -> tuple[np.ndarray, ...]:
+    """The columns of a list of index tuples, as integer arrays (for one fancy-indexed assignment)."""
+    return tuple(np.array(col, dtype=int) for col in zip(*entries, strict=True))
 
 
 class SteeredBasis:
@@ -249,6 +282,16 @@ class SteeredBasis:
         self._cfg = np.array(self.configuration_indices, dtype=int)
         self._pos = {i: a for a, i in enumerate(self.configuration_indices)}
         self._moving_pos = np.array([self._pos[int(i)] for i in self.row_coord[self._moving]], dtype=int)
+        self._moving_coord = self.row_coord[self._moving]
+        self._Rc_moving = self.Rc[self._moving]
+        self._Rs_moving = self.Rs[self._moving]
+        # where each concurrency row's g2 and g3 entries go in ∂A/∂β and ∂²A/∂β² (index arrays, one assignment)
+        self._concurrency_fills = []
+        for r, c in self.concurrency:
+            live = [(a, self._pos[ln.index], ln.index) for a, ln in enumerate(c.lines) if ln.index >= 0]
+            first = [(a, b, pb, col) for a, _, col in live for b, pb, _ in live]
+            second = [(a, b, d, pb, pd, col) for a, _, col in live for b, pb, _ in live for d, pd, _ in live]
+            self._concurrency_fills.append((r, _index_arrays(first), _index_arrays(second)))
         self._last = None
         self.labels = tuple(labels)
 
@@ -401,31 +444,24 @@ class SteeredBasis:
         N[self.indep, np.arange(nv)] = 1.0
         N[self.dep] = -_apply(inv, A[:, self.indep])
         m, pos = self._moving, self._moving_pos
-        beta = q[self.row_coord[m]]
+        Rc, Rs = self._Rc_moving, self._Rs_moving
+        beta = q[self._moving_coord]
         cb, sb = np.cos(beta)[:, None], np.sin(beta)[:, None]
         k = A.shape[0]
         D = np.zeros((p, k, n))
-        D[pos, m] = cb * self.Rs[m] - sb * self.Rc[m]
-        for (r, _), jet in zip(self.concurrency, jets, strict=True):
-            live = [(a, self._pos[i]) for a, i in enumerate(jet.index) if i >= 0]
-            for a, pa in live:
-                col = jet.index[a]
-                for b, pb in live:
-                    D[pb, r, col] = jet.g2[a, b]
+        D[pos, m] = cb * Rs - sb * Rc
+        fills = self._concurrency_fills
+        for (r, (a1, b1, pb1, col1), _), jet in zip(fills, jets, strict=True):
+            D[pb1, r, col1] = jet.g2[a1, b1]  # ∂/∂β_b of the row's entry ∂g/∂β_a
         dN = np.zeros((p, n, nv))
         dN[:, self.dep] = -(inv @ (D @ N))
         d2N = np.zeros((p, p, n, nv))
         if second:
             D2 = np.zeros((p, p, k, n))
-            D2[pos, pos, m] = -(cb * self.Rc[m] + sb * self.Rs[m])
-            for (r, _), jet in zip(self.concurrency, jets, strict=True):
-                live = [(a, self._pos[i]) for a, i in enumerate(jet.index) if i >= 0]
-                for a, _pa in live:
-                    col = jet.index[a]
-                    for b, pb in live:
-                        for c, pc in live:
-                            D2[pb, pc, r, col] = jet.g3[a, b, c]
-            cross = np.einsum("akn,bnv->abkv", D, dN)
+            D2[pos, pos, m] = -(cb * Rc + sb * Rs)
+            for (r, _, (a2, b2, c2, pb2, pc2, col2)), jet in zip(fills, jets, strict=True):
+                D2[pb2, pc2, r, col2] = jet.g3[a2, b2, c2]
+            cross = D[:, None] @ dN[None]  # [a, b] = D_a ∂Ñ/∂β_b
             rhs = D2 @ N + cross + cross.transpose(1, 0, 2, 3)
             d2N[:, :, self.dep] = -(inv @ rhs)
         return N, dN, d2N, A

@@ -6,7 +6,13 @@ import numpy as np
 import pytest
 
 import mm_dyn
-from mm_dyn.controllers import ComputedTorqueController, Constant, ControlLawNotApplicableError, SlidingModeController
+from mm_dyn.controllers import (
+    ComputedTorqueController,
+    Constant,
+    ControlLawNotApplicableError,
+    SlidingModeController,
+    TwoStepController,
+)
 
 
 @pytest.mark.parametrize("name", ["car_2dof", "swerve_2dof", "pr2_base_2dof"])
@@ -128,3 +134,13 @@ def test_inverse_dynamics_derivatives_of_the_over_actuated_swerve_base(rng):
     Jv = central(lambda x: robot.inverse_dynamics(q, x, vd), v, 1e-6)
     Ja = central(lambda x: robot.inverse_dynamics(q, v, x), vd, 1e-6)
     assert max(rel(d.dtau_dq, Jq), rel(d.dtau_dv, Jv), rel(d.dtau_dvdot, Ja)) < 1e-6
+
+
+@pytest.mark.parametrize("name", ["car_2dof", "swerve_2dof", "pr2_base_2dof"])
+def test_two_step_decoupling_is_refused_on_a_base_of_mobility_one(name, rng):
+    robot = mm_dyn.load(name)
+    with pytest.raises(ControlLawNotApplicableError, match=r"degree of mobility 1.*singular at every configuration"):
+        TwoStepController(robot, end_effector_reference=Constant(np.zeros(2)))
+    # the reason holds: the base rates (x', y', phi') = F[:3] v span one direction at any steering
+    for _ in range(3):
+        assert np.linalg.matrix_rank(robot.F(robot.random_configuration(rng))[:3], tol=1e-9) == 1
