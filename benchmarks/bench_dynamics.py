@@ -184,11 +184,73 @@ def ground_forces_cost(number: int, rng, names=("planar_2dof", "mecanum_5dof", "
     print("ratio = ground_forces / forward_dynamics (target: planar_2dof and tiago <= 2)")
 
 
+def stability_terms_mpc_cost(periods: int = 30) -> None:
+    """Median MPC solve time with and without the stability terms, the MPC experiment's Section 5.3 settings.
+
+    planar_2dof, horizon 1 s, 50 Euler nodes, one box-FDDP iteration per period (50 for the
+    first solve), μ = 1e-4; the end-effector goal 0.3 m ahead. Both controllers solve from the
+    same states (a closed-loop run of the plain one), alternating call by call.
+    """
+    import time
+
+    from mm_dyn.experiments.mpc import SETTINGS as MPC
+    from mm_dyn.optimal_control import (
+        FramePositionCost,
+        FrictionCost,
+        MinNormalForceCost,
+        MPCController,
+        TorqueRegularization,
+        VelocityRegularization,
+        ZMPMarginCost,
+    )
+
+    s = MPC["5.3"]
+    robot = mm_dyn.load("planar_2dof")
+    q0, v0 = robot.neutral(), np.zeros(robot.nv)
+    goal = robot.end_effector_position(q0)[:2] + np.array([0.3, 0.0])
+    h = s["horizon_s"] / s["nodes"]
+
+    def make(stab: bool):
+        def running():
+            extra = [ZMPMarginCost(0.02), FrictionCost(), MinNormalForceCost(1.0)] if stab else []
+            return [
+                FramePositionCost(goal, s["ee_weight"], axes="xy"),
+                TorqueRegularization(s["torque_weight"]),
+                VelocityRegularization(s["velocity_weight"]),
+                *extra,
+            ]
+
+        return MPCController(
+            robot,
+            running,
+            lambda: [FramePositionCost(goal, s["ee_weight"], axes="xy")],
+            horizon=s["horizon_s"],
+            nodes=s["nodes"],
+            iterations=MPC["mpc"]["iterations_per_period"],
+            first_iterations=MPC["mpc"]["first_solve_iterations"],
+            regularization=MPC["mpc"]["regularization"],
+        )
+
+    plain, stable = make(False), make(True)
+    traj = mm_dyn.simulate(robot, make(False), q0, v0, periods * h, dt=h)
+    times: dict[bool, list[float]] = {False: [], True: []}
+    for k in range(len(traj.t)):
+        for stab, ctrl in ((False, plain), (True, stable)):
+            start = time.perf_counter()
+            ctrl(float(traj.t[k]), traj.q[k], traj.v[k])
+            times[stab].append(time.perf_counter() - start)
+    med = {k: float(np.median(v[1:])) * 1e3 for k, v in times.items()}
+    print("\nMPC solve (Section 5.3 settings, planar_2dof), median of the warm-started periods, alternating")
+    print(f"without the stability terms {med[False]:8.2f} ms")
+    print(f"with ZMP, friction, min-load {med[True]:8.2f} ms   ratio {med[True] / med[False]:.2f} (target <= 1.30)")
+
+
 if __name__ == "__main__":
     import sys
 
     if "--ground" in sys.argv:  # this section alone: python benchmarks/bench_dynamics.py --ground
         sys.argv.remove("--ground")
         ground_forces_cost(5000, np.random.default_rng(0))
+        stability_terms_mpc_cost()
     else:
         main()

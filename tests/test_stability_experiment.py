@@ -49,3 +49,18 @@ def test_the_full_limit_holds_in_an_independent_simulation(quick_run):
         margins[T] = ground_metrics(traj)["min_tip_over_margin_m"]
     assert margins[lo] >= 0 > margins[hi]
     assert np.isfinite(list(margins.values())).all()
+
+
+def test_the_stability_terms_keep_the_optimised_reach_on_its_wheels(quick_run):
+    """The same reach optimised without the terms slips (or tips) in simulation; with them it keeps its margin
+    and utilisation <= 1 along the simulated run, at the same tool goal."""
+    _, metrics = quick_run
+    plain, stable = metrics["optimisation"]["plain"], metrics["optimisation"]["stability"]
+    margin = metrics["settings"]["optimisation"]["zmp_margin_m"]
+    assert plain["simulated_max_friction_utilisation"] > 1.0 or plain["simulated_min_tip_over_margin_m"] < 0.0
+    assert stable["simulated_min_tip_over_margin_m"] >= margin
+    assert stable["simulated_max_friction_utilisation"] <= 1.0
+    for run in (plain, stable):
+        assert run["simulated_ee_error_m"] < 0.01
+        # the simulated run follows the plan (no drift off it)
+        assert abs(run["simulated_min_tip_over_margin_m"] - run["planned_min_tip_over_margin_m"]) < 0.005

@@ -96,6 +96,41 @@ def test_crocoddyl_derivatives_of_the_action_model_with_stability_terms():
     assert max(errors.values()) < 1e-4, errors
 
 
+def test_the_terms_reuse_the_action_models_dynamics(monkeypatch):
+    """In a node's calc and calcDiff the terms take v' and its derivatives from the action model (no second
+    forward-dynamics call), and give the cost and derivatives of a fresh evaluation."""
+    from mm_dyn.optimal_control.action import IntegratedReducedModel, ReducedDynamicsModel
+    from mm_dyn.optimal_control.costs import CostEvaluation
+
+    robot = make_robot("mecanum_5dof")
+    costs = [ZMPMarginCost(0.5, 10.0), FrictionCost(1.0, margin=0.5), MinNormalForceCost(80.0, 1.0)]
+    h = 0.02
+    model = IntegratedReducedModel(ReducedDynamicsModel(robot, costs), h, "rk4")
+    data = model.createData()
+    q, v, u = _state(robot, 4)
+    x = np.concatenate([q, v])
+    calls = []
+    for name in ("forward_dynamics", "forward_dynamics_derivatives"):
+        original = getattr(robot, name)
+        monkeypatch.setattr(robot, name, lambda *a, _f=original, _n=name, **k: calls.append(_n) or _f(*a, **k))
+    model.calc(data, x, u)
+    model.calcDiff(data, x, u)
+    assert calls == []
+    monkeypatch.undo()
+    terms = costs[0].terms
+    terms._key = terms._offered = None
+    nx, nu = robot.n + robot.nv, robot.nu
+    acc = CostEvaluation(0.0, np.zeros(nx), np.zeros(nu), np.zeros((nx, nx)), np.zeros((nu, nu)), np.zeros((nx, nu)))
+    for c in costs:
+        terms._key = None
+        c.accumulate(q, v, u, acc)
+    assert acc.value > 0
+    assert data.cost == pytest.approx(h * acc.value, rel=1e-12)
+    assert np.abs(data.Lx - h * acc.Lx).max() <= 1e-12 * np.abs(h * acc.Lx).max()
+    assert np.abs(data.Lu - h * acc.Lu).max() <= 1e-12 * np.abs(h * acc.Lu).max()
+    assert np.abs(data.Luu - h * acc.Luu).max() <= 1e-12 * np.abs(h * acc.Luu).max()
+
+
 def test_bad_input_and_casters():
     for bad in (-0.1, float("nan")):
         with pytest.raises(InvalidArgumentError, match="margin"):

@@ -12,6 +12,13 @@ slips. T is swept and the limit bisected:
   models (``forward_dynamics(model=...)``), and the ground forces of that predicted motion (the
   floor's forces that motion needs): what a planner trusting that model would conclude.
 
+**The stability-constrained optimisation**: the same robot (without joint damping) reaching 0.5 m
+ahead in 0.7 s, optimised by :class:`~mm_dyn.optimal_control.TrajectoryOptimizer` without and
+with :class:`~mm_dyn.optimal_control.ZMPMarginCost` and
+:class:`~mm_dyn.optimal_control.FrictionCost`, each optimum simulated with the full model under
+FDDP's local policy (τ_k - K_k (x - x_k)): metrics.json's ``optimisation`` holds each run's
+simulated minimum margin, maximum utilisation and tool error.
+
 The limit is the smallest |T| at which the minimum tip-over margin along the run falls below
 zero or the largest friction utilisation exceeds one (μ = 0.6). metrics.json holds each
 model's limit, what limits (tip or slip) and its difference from the full model's.
@@ -44,14 +51,41 @@ SETTINGS: dict = {
     "dt_s": 2e-3,
     "wheel_torques_Nm": [-0.5, -1.0, -1.5, -2.0, -2.5, -3.0, -3.5, -4.0, -5.0, -6.0],
     "bisection_steps": 6,
+    # the same task optimised without and with the stability terms (TrajectoryOptimizer, box-FDDP, RK4 nodes):
+    # the tool goal_ahead_m ahead of its start in horizon_s, from rest, arm forward, the payload in the hand;
+    # the constrained solve starts from the unconstrained optimum. Both are simulated with the full model under
+    # FDDP's local policy (their torques and feedback gains, sampled and held per node). The optimiser's and the
+    # simulated robot has no joint damping (friction=False): the URDF's damping on arm_joint5 (damping-to-inertia
+    # rate 322 1/s) makes RK4 nodes of 35 ms unstable
+    "optimisation": {
+        "goal_ahead_m": 0.5,
+        "horizon_s": 0.7,
+        "nodes": 20,
+        "ee_weight": 1e4,
+        "terminal_velocity_weight": 1e2,
+        "torque_weight": 1e-2,
+        "velocity_weight": 0.1,
+        "zmp_margin_m": 0.03,
+        "zmp_weight": 1e5,
+        "friction_weight": 10.0,
+        "friction_margin": 0.05,
+        "max_iterations": 300,
+        "simulation_steps_per_node": 10,
+    },
     # --quick (tests): shorter runs, a coarser sweep
-    "quick": {"t_final_s": 0.2, "dt_s": 4e-3, "wheel_torques_Nm": [-0.5, -1.5, -3.0, -6.0], "bisection_steps": 2},
+    "quick": {
+        "t_final_s": 0.2,
+        "dt_s": 4e-3,
+        "wheel_torques_Nm": [-0.5, -1.5, -3.0, -6.0],
+        "bisection_steps": 2,
+        "optimisation": {"nodes": 10, "max_iterations": 100},  # the rest as above
+    },
 }
 
 
-def make_robot():
-    """mecanum_5dof with the payload (a point mass) at its tool frame."""
-    robot = load(SETTINGS["robot"])
+def make_robot(friction: bool = True):
+    """mecanum_5dof with the payload (a point mass) at its tool frame (``friction``: the URDF's joint damping)."""
+    robot = load(SETTINGS["robot"], friction=friction)
     frame = robot.model.frames[robot.ee_frame_id]
     inertia = robot.model.inertias[frame.parentJoint]
     payload = pin.Inertia(SETTINGS["payload_kg"], frame.placement.translation, np.zeros((3, 3)))
@@ -168,6 +202,89 @@ def limit(robot, model: str, torques, steps: int, criterion: str, timing: tuple[
     return {"sweep": sweep, "limit_Nm": 0.5 * (lo + hi), "bracket_Nm": [lo, hi]}
 
 
+class _FeedbackReplay:
+    """τ = τ_k - K_k (x - x_k) for t ∈ [t_k, t_{k+1}), sampled and held: FDDP's local policy about its optimum.
+
+    The plan's torques alone (open loop) drift off it within the horizon (the arm under gravity is
+    open-loop unstable, and the optimiser's RK4 nodes are coarser than the simulation's steps);
+    FDDP's own feedback gains K_k keep the simulated run on the optimum.
+    """
+
+    def __init__(self, result, gains, dt: float) -> None:
+        from ..optimal_control.replay import _SampleAndHold
+
+        self.xs, self.us = np.asarray(result.xs), np.asarray(result.us)
+        self.K = [np.array(k) for k in gains]
+        self._hold = _SampleAndHold(dt)
+        self._u = self.us[0]
+
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        if self._hold.new_sample(t):
+            k = min(max(self._hold.index, 0), len(self.us) - 1)
+            self._u = self.us[k] - self.K[k] @ (np.concatenate([q, v]) - self.xs[k])
+        return self._u
+
+
+def optimisation(settings: dict) -> tuple[dict, dict]:
+    """The same reaching task optimised without and with the stability terms, each simulated with the full model.
+
+    Returns:
+        (metrics per run ``"plain"`` / ``"stability"``, their simulated :class:`~mm_dyn.Trajectory`).
+    """
+    from ..optimal_control import (
+        FramePositionCost,
+        FrictionCost,
+        TorqueRegularization,
+        TrajectoryOptimizer,
+        VelocityRegularization,
+        ZMPMarginCost,
+    )
+    from ..simulation import simulate
+
+    s = settings["optimisation"]
+    robot = make_robot(friction=False)
+    q0, v0 = initial_state(robot)
+    goal = robot.end_effector_position(q0) + np.array([s["goal_ahead_m"], 0.0, 0.0])
+    out, trajs = {}, {}
+    warm = None
+    for name in ("plain", "stability"):
+
+        def running(stab=name == "stability"):
+            extra = []
+            if stab:
+                extra = [
+                    ZMPMarginCost(s["zmp_margin_m"], s["zmp_weight"]),
+                    FrictionCost(s["friction_weight"], s["friction_margin"]),
+                ]
+            return [TorqueRegularization(s["torque_weight"]), VelocityRegularization(s["velocity_weight"]), *extra]
+
+        opt = TrajectoryOptimizer(
+            robot,
+            running,
+            lambda: [FramePositionCost(goal, s["ee_weight"]), VelocityRegularization(s["terminal_velocity_weight"])],
+            horizon=s["horizon_s"],
+            nodes=s["nodes"],
+        )
+        init = {} if warm is None else {"init_xs": list(warm.xs), "init_us": list(warm.us)}
+        res = opt.solve(q0, v0, max_iterations=s["max_iterations"], **init)
+        warm = res
+        policy = _FeedbackReplay(res, opt.solver.K, opt.dt)
+        traj = simulate(robot, policy, q0, v0, s["horizon_s"], opt.dt / s["simulation_steps_per_node"])
+        trajs[name] = traj
+        planned = res.trajectory
+        out[name] = {
+            "converged": res.converged,
+            "iterations": res.iterations,
+            "solve_time_s": res.solve_time,
+            "planned_min_tip_over_margin_m": float(planned.tip_over_margin.min()),
+            "planned_max_friction_utilisation": float(planned.friction_utilisation.max()),
+            "simulated_min_tip_over_margin_m": float(traj.tip_over_margin.min()),
+            "simulated_max_friction_utilisation": float(traj.friction_utilisation.max()),
+            "simulated_ee_error_m": float(np.linalg.norm(traj.ee_position[-1] - goal)),
+        }
+    return out, trajs
+
+
 def _figures(robot, results, out_dir: Path, timing: tuple[float, float]) -> list[str]:
     plt = pyplot()
     names = []
@@ -193,6 +310,22 @@ def _figures(robot, results, out_dir: Path, timing: tuple[float, float]) -> list
     return names
 
 
+def _optimisation_figure(trajs: dict, settings: dict, out_dir: Path) -> str:
+    plt = pyplot()
+    fig, ax = plt.subplots(1, 2, figsize=(11, 3.8))
+    for name, traj in trajs.items():
+        ax[0].plot(traj.t, 100 * traj.tip_over_margin, label=name)
+        ax[1].plot(traj.t, np.minimum(traj.friction_utilisation.max(axis=1), 5.0))
+    ax[0].axhline(100 * settings["optimisation"]["zmp_margin_m"], color="k", lw=0.8, ls="--")
+    ax[1].axhline(1, color="k", lw=0.8, ls="--")
+    ax[0].set_xlabel("t [s]")
+    ax[1].set_xlabel("t [s]")
+    ax[0].set_ylabel("tip-over margin [cm]")
+    ax[1].set_ylabel("max friction utilisation [-] (clipped at 5)")
+    ax[0].legend()
+    return save_figure(fig, out_dir / "stability_optimisation.png").name
+
+
 def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
     """Sweep the wheel torque under each model, bisect each limit; write metrics.json, figures and a table."""
     start = time.perf_counter()
@@ -202,6 +335,7 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
     settings = {k: val for k, val in SETTINGS.items() if k != "quick"}
     if quick:
         settings.update(SETTINGS["quick"])
+        settings["optimisation"] = {**SETTINGS["optimisation"], **SETTINGS["quick"]["optimisation"]}
     torques, steps = settings["wheel_torques_Nm"], settings["bisection_steps"]
     timing = (settings["t_final_s"], settings["dt_s"])
     results: dict = {}
@@ -216,15 +350,17 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
             lim = results[model][criterion]["limit_Nm"]
             rel = None if lim is None or full is None else (lim - full) / full
             results[model][criterion]["relative_to_full"] = rel
+    with step("the reaching task optimised without and with the stability terms, each simulated"):
+        optimised, opt_trajs = optimisation(settings)
     figures = _figures(robot, results, out_dir, timing)
+    figures.append(_optimisation_figure(opt_trajs, settings, out_dir))
     metrics = {
         "experiment": "stability",
         "quick": quick,
         "settings": settings,
         "limits": results,
         "figures": figures,
-        "not_done": "the limit raised by a stability-constrained trajectory optimisation (mm_dyn.optimal_control"
-        ".ZMPMarginCost) is not part of this experiment yet",
+        "optimisation": optimised,
         "wall_time_s": time.perf_counter() - start,
     }
     write_metrics(out_dir, metrics)
@@ -242,6 +378,24 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
             rows,
             f"Limits of the wheel torque, {robot.name} with {SETTINGS['payload_kg']:g} kg in the hand, arm forward, "
             f"driving backwards from rest ({settings['t_final_s']:g} s, μ = {SETTINGS['friction_coefficient']:g})",
+        )
+    )
+    o = settings["optimisation"]
+    print(
+        format_table(
+            ["optimum", "converged", "min margin [cm]", "max utilisation", "tool error [mm]"],
+            [
+                [
+                    name,
+                    "yes" if r["converged"] else f"no ({r['iterations']} it.)",
+                    f"{100 * r['simulated_min_tip_over_margin_m']:.2f}",
+                    f"{r['simulated_max_friction_utilisation']:.3f}",
+                    f"{1e3 * r['simulated_ee_error_m']:.1f}",
+                ]
+                for name, r in optimised.items()
+            ],
+            f"The tool {o['goal_ahead_m']:g} m ahead in {o['horizon_s']:g} s, optimised without and with the stability "
+            f"terms (ZMP margin {100 * o['zmp_margin_m']:g} cm, utilisation <= 1), simulated with the full model",
         )
     )
     del html

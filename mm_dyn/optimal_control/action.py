@@ -47,6 +47,14 @@ def _costs_value(costs, q, v, u) -> float:
     return sum(c.value(q, v, u) for c in costs)
 
 
+def _offer_dynamics(costs, q, v, u, vdot=None, derivatives=None) -> None:
+    """Hand the node's full-model v' (and derivatives) to the terms that reuse them (the stability terms)."""
+    for c in costs:
+        offer = getattr(c, "offer_dynamics", None)
+        if offer is not None:
+            offer(q, v, u, vdot, derivatives)
+
+
 def _costs_derivatives(costs, nx, nu, q, v, u):
     acc = CostEvaluation(0.0, np.zeros(nx), np.zeros(nu), np.zeros((nx, nx)), np.zeros((nu, nu)), np.zeros((nx, nu)))
     for c in costs:
@@ -80,6 +88,8 @@ class ReducedDynamicsModel(crocoddyl.DifferentialActionModelAbstract):
             if not isinstance(c, CostTerm):
                 raise InvalidArgumentError("costs", c, "CostTerm instances from mm_dyn.optimal_control")
             c.bind(robot)
+        # the node's dynamics are the ground terms' (full model, no input offset): they may reuse them
+        self._offers = any(hasattr(c, "offer_dynamics") for c in self.costs)
         if torque_bounds:
             lim = effort_limits(robot)
             self.u_lb = -lim
@@ -96,11 +106,17 @@ class ReducedDynamicsModel(crocoddyl.DifferentialActionModelAbstract):
             return
         r = self.robot
         data.xout = r.forward_dynamics(q, v, self._u_dyn(u), model=self.variant)
+        if self._reusable:
+            _offer_dynamics(self.costs, q, v, u, vdot=data.xout)
         data.cost = _costs_value(self.costs, q, v, u)
 
     def calcDiff(self, data, x, u=None):
         q, v = self._split(x)
         nx, nu = self.state.ndx, self.nu
+        if u is not None and not self._general:
+            d = self.robot._fd_derivatives(q, v, self._u_dyn(u), self.variant)
+            if self._reusable:
+                _offer_dynamics(self.costs, q, v, u, derivatives=d)
         _, Lx, Lu, Lxx, Luu, Lxu = _costs_derivatives(self.costs, nx, nu, q, v, u)
         data.Lx, data.Lxx = Lx, Lxx
         if u is None:
@@ -111,10 +127,13 @@ class ReducedDynamicsModel(crocoddyl.DifferentialActionModelAbstract):
             data.Fu = dtau
             data.Lu, data.Luu, data.Lxu = Lu, Luu, Lxu
             return
-        d = self.robot._fd_derivatives(q, v, self._u_dyn(u), self.variant)
         data.Fx = np.hstack([d.dvdot_dq, d.dvdot_dv])
         data.Fu = d.dvdot_dtau
         data.Lu, data.Luu, data.Lxu = Lu, Luu, Lxu
+
+    @property
+    def _reusable(self) -> bool:
+        return self._offers and self.variant == "full" and self.input_offset is None
 
     def _u_dyn(self, u) -> np.ndarray:
         u = np.asarray(u, dtype=float)
@@ -168,6 +187,7 @@ class IntegratedReducedModel(crocoddyl.ActionModelAbstract):
         if self.differential._general:
             return self._f_jac_general(q, v, u)
         d = r._fd_derivatives(q, v, u, variant)
+        self._last_derivatives = d
         F, _, _, qdot, _, dFv = r._kinematic_terms(q, v)
         nx = n + r.nv
         A = np.zeros((nx, nx))
@@ -204,10 +224,12 @@ class IntegratedReducedModel(crocoddyl.ActionModelAbstract):
         u = np.asarray(u, dtype=float)
         h = self.dt
         try:
+            k1 = self._f(x, u)
+            if self.differential._reusable:  # v'(x, u): the stability terms' too
+                _offer_dynamics(self.differential.costs, q, v, u, vdot=k1[r.n :])
             if self.integrator == "euler":
-                data.xnext = x + h * self._f(x, u)
+                data.xnext = x + h * k1
             else:
-                k1 = self._f(x, u)
                 k2 = self._f(x + 0.5 * h * k1, u)
                 k3 = self._f(x + 0.5 * h * k2, u)
                 k4 = self._f(x + h * k3, u)
@@ -225,22 +247,26 @@ class IntegratedReducedModel(crocoddyl.ActionModelAbstract):
         q, v = x[: r.n], x[r.n :]
         nx, nu = self.state.ndx, self.nu
         terminal = u is None or self.dt == 0.0
+        if not terminal:
+            u = np.asarray(u, dtype=float)
+            self._last_derivatives = None
+            k1, A1, B1 = self._f_jac(x, u)  # first: its v' derivatives are the stability terms' too
+            if self.differential._reusable and self._last_derivatives is not None:
+                _offer_dynamics(self.differential.costs, q, v, u, derivatives=self._last_derivatives)
         _, Lx, Lu, Lxx, Luu, Lxu = _costs_derivatives(self.differential.costs, nx, nu, q, v, u)
         if terminal:
             data.Lx, data.Lxx = Lx, Lxx
             data.Fx = np.eye(nx)
             return
-        u = np.asarray(u, dtype=float)
         h = self.dt
         eye = np.eye(nx)
         if self.integrator == "euler":
-            _, A, B = self._f_jac(x, u)
+            A, B = A1, B1
             A *= h
             A[np.diag_indices(nx)] += 1.0
             data.Fx = A
             data.Fu = h * B
         else:
-            k1, A1, B1 = self._f_jac(x, u)
             k2, A2, B2 = self._f_jac(x + 0.5 * h * k1, u)
             k3, A3, B3 = self._f_jac(x + 0.5 * h * k2, u)
             _, A4, B4 = self._f_jac(x + h * k3, u)

@@ -17,6 +17,12 @@ the wrench the floor must supply, in the platform frame). Pinocchio's RNEA deriv
 ∂τ_ff/∂(q, ν, ν'); the chain rule through ν' = Ñ (Pᵀ v' + (Pᵀ)' v) and the full model's
 ∂v'/∂(q, v, τ) (:meth:`~mm_dyn.MobileManipulator.forward_dynamics_derivatives`) gives the rest.
 Contacts must be bolted to the platform (no casters yet).
+
+Cost. In an action model (full model, no input offset) the node's v' and ∂v'/∂(q, v, τ) are
+the terms' too: the model hands them over (:meth:`GroundTerms.offer`) instead of the terms
+recomputing them; a cost's value (the line search) takes v' and one RNEA of the free-flyer
+copy, and the derivatives (one ``computeRNEADerivatives``) are computed only at a node where
+some inequality is active, whose rows alone enter ℓ_x, ℓ_u and the Gauss-Newton Hessians.
 """
 
 from __future__ import annotations
@@ -85,6 +91,12 @@ class GroundTerms:
         self.m = m
         self._key = None
         self._value = None
+        self._offered = None
+        # work buffers of the values' RNEA (the free-flyer base at the identity pose)
+        self._qf = np.zeros(self.model.nq)
+        self._qf[6] = 1.0
+        self._vf = np.zeros(n + 3)
+        self._af = np.zeros(n + 3)
         # per contact: traction or not; polygon in the platform frame
         self.traction = np.array([c.n_traction > 0 for c in gm.contacts])
         verts = gm._points_b[gm._hull, :2]
@@ -93,43 +105,69 @@ class GroundTerms:
         self.vertices = verts
         self.inward = np.column_stack([-d[:, 1], d[:, 0]])
 
-    def evaluate(self, q: np.ndarray, v: np.ndarray, u: np.ndarray):
-        """(values, jacobians) with values = dict(g, ll, normal, zmp) and each Jacobian (rows, n + nv + nu)."""
+    def offer(self, q, v, u, vdot=None, derivatives=None) -> None:
+        """Hand over the action model's v' (and its :class:`~mm_dyn.ForwardDynamicsDerivatives`) at (q, v, u).
+
+        The node's action model has already computed them (the full model's dynamics at the same
+        inputs); :meth:`evaluate` at the same (q, v, u) reuses them instead of recomputing.
+        """
+        self._offered = ((q.tobytes(), v.tobytes(), u.tobytes()), vdot, derivatives)
+
+    def _from_action(self, key):
+        off = self._offered
+        if off is not None and off[0] == key:
+            return off[1], off[2]
+        return None, None
+
+    def evaluate(self, q: np.ndarray, v: np.ndarray, u: np.ndarray, derivatives: bool = True):
+        """(values, jacobians) with values = dict(g, ll, normal, zmp) and each Jacobian (rows, n + nv + nu).
+
+        With ``derivatives=False`` (a cost's value, as in the line search): the values and None,
+        from v' and one RNEA.
+        """
         key = (q.tobytes(), v.tobytes(), u.tobytes())
-        if key == self._key:
+        if key == self._key and (self._value[1] is not None or not derivatives):
             return self._value
         robot = self.robot
         n, nv, nu = robot.n, robot.nv, robot.nu
-        fdd = robot.forward_dynamics_derivatives(q, v, u)
-        vdot = fdd.vdot
+        vdot, fdd = self._from_action(key)
+        if derivatives:
+            if fdd is None:
+                fdd = robot.forward_dynamics_derivatives(q, v, u)
+            vdot = fdd.vdot
+        elif vdot is None:
+            vdot = fdd.vdot if fdd is not None else robot.forward_dynamics(q, v, u)
         phi = float(q[2])
         c, s = math.cos(phi), math.sin(phi)
+        if not derivatives:
+            self._key, self._value = key, (self._values(q, v, u, vdot, c, s), None)
+            return self._value
         # μ = Pᵀ v, μ' = Pᵀ v' + (Pᵀ)' v, with their derivatives in (q, v, τ): columns [q | v | τ]
         ncol = n + nv + nu
-        mu, mudot = v.copy(), vdot.copy()
-        dmu = np.zeros((nv, ncol))
-        dmu[:, n : n + nv] = np.eye(nv)
-        dmudot = np.zeros((nv, ncol))
-        dmudot[:, :n] = fdd.dvdot_dq
-        dmudot[:, n : n + nv] = fdd.dvdot_dv
-        dmudot[:, n + nv :] = fdd.dvdot_dtau
+        mu, mudot = v.copy(), np.array(vdot, dtype=float)
+        if derivatives:
+            dmu = np.zeros((nv, ncol))
+            dmu[:, n : n + nv] = np.eye(nv)
+            dmudot = np.zeros((nv, ncol))
+            dmudot[:, :n] = fdd.dvdot_dq
+            dmudot[:, n : n + nv] = fdd.dvdot_dv
+            dmudot[:, n + nv :] = fdd.dvdot_dtau
         if self.base_in_v:
             R = np.array([[c, s], [-s, c]])  # Pᵀ on the base rates
             dR = np.array([[-s, c], [-c, -s]])  # ∂Pᵀ/∂phi
             w = float(v[2])
             mu[:2] = R @ v[:2]
-            dmu[:2] = R @ dmu[:2]
-            dmu[:2, 2] += dR @ v[:2]
             mudot[:2] = R @ vdot[:2] + w * (dR @ v[:2])
-            dmd = R @ dmudot[:2]
-            dmd[:, 2] += dR @ vdot[:2] + w * (np.array([[-c, -s], [s, -c]]) @ v[:2])
-            dmd[:, n : n + 2] += w * dR
-            dmd[:, n + 2] += dR @ v[:2]
-            dmudot[:2] = dmd
+            if derivatives:
+                dmu[:2] = R @ dmu[:2]
+                dmu[:2, 2] += dR @ v[:2]
+                dmd = R @ dmudot[:2]
+                dmd[:, 2] += dR @ vdot[:2] + w * (np.array([[-c, -s], [s, -c]]) @ v[:2])
+                dmd[:, n : n + 2] += w * dR
+                dmd[:, n + 2] += dR @ v[:2]
+                dmudot[:2] = dmd
         nu_b = self.N0 @ mu
         nudot = self.N0 @ mudot
-        dnu = self.N0 @ dmu
-        dnudot = self.N0 @ dmudot
         # the free-flyer body model at the identity base pose
         nq_ff = self.model.nq
         q_ff = np.zeros(nq_ff)
@@ -140,35 +178,70 @@ class GroundTerms:
         v_ff[self.ff_cols] = nu_b
         a_ff[self.ff_cols] = nudot
         model, data = self.model, self.data
-        tau_ff = pin.rnea(model, data, q_ff, v_ff, a_ff).copy()
-        dtdq, dtdv, M = pin.computeRNEADerivatives(model, data, q_ff, v_ff, a_ff)
-        M = np.triu(M) + np.triu(M, 1).T
-        # dτ_ff/d(q, v, τ): joint angles (q[3:] -> ff tangent 6:), ν and ν'
-        dtau = dtdv[:, self.ff_cols] @ dnu + M[:, self.ff_cols] @ dnudot
-        dtau[:, 3:n] += dtdq[:, 6:]
+        if derivatives:
+            dtdq, dtdv, M = pin.computeRNEADerivatives(model, data, q_ff, v_ff, a_ff)
+            tau_ff = data.tau.copy()  # computeRNEADerivatives runs the RNEA too
+            M = np.triu(M) + np.triu(M, 1).T
+            dnu = self.N0 @ dmu
+            dnudot = self.N0 @ dmudot
+            # dτ_ff/d(q, v, τ): joint angles (q[3:] -> ff tangent 6:), ν and ν'
+            dtau = dtdv[:, self.ff_cols] @ dnu + M[:, self.ff_cols] @ dnudot
+            dtau[:, 3:n] += dtdq[:, 6:]
+        else:
+            tau_ff = pin.rnea(model, data, q_ff, v_ff, a_ff).copy()
         # the planar rows minus E τ - D ν
         rb = tau_ff[self.planar_rows]
-        drb = dtau[self.planar_rows].copy()
         if robot._has_friction:
             rb = rb + robot.damping * nu_b
-            drb += robot.damping[:, None] * dnu
         rb[self.E_rows] -= u
-        drb[self.E_rows, n + nv + np.arange(nu)] -= 1.0
         h = self.h
         fx, fy, fz, mx, my = tau_ff[:5]
         g = np.array([fz, mx + h * fy, my - h * fx])
-        dg = np.vstack([dtau[2], dtau[3] + h * dtau[1], dtau[4] - h * dtau[0]])
-        W = self.gm._W
-        ll = W @ rb
-        dll = W @ drb
-        Gp = self.gm._Gp
-        normal = Gp @ g
-        dnormal = Gp @ dg
+        ll = self.gm._W @ rb
+        normal = self.gm._Gp @ g
         zmp = np.array([-g[2] / g[0], g[1] / g[0]])
-        dzmp = np.vstack([(-dg[2] - zmp[0] * dg[0]) / g[0], (dg[1] - zmp[1] * dg[0]) / g[0]])
-        out = ({"g": g, "ll": ll, "normal": normal, "zmp": zmp}, {"g": dg, "ll": dll, "normal": dnormal, "zmp": dzmp})
+        values = {"g": g, "ll": ll, "normal": normal, "zmp": zmp}
+        jac = None
+        if derivatives:
+            drb = dtau[self.planar_rows].copy()
+            if robot._has_friction:
+                drb += robot.damping[:, None] * dnu
+            drb[self.E_rows, n + nv + np.arange(nu)] -= 1.0
+            dg = np.vstack([dtau[2], dtau[3] + h * dtau[1], dtau[4] - h * dtau[0]])
+            dzmp = np.vstack([(-dg[2] - zmp[0] * dg[0]) / g[0], (dg[1] - zmp[1] * dg[0]) / g[0]])
+            jac = {"g": dg, "ll": self.gm._W @ drb, "normal": self.gm._Gp @ dg, "zmp": dzmp}
+        out = (values, jac)
         self._key, self._value = key, out
         return out
+
+    def _values(self, q, v, u, vdot, c: float, s: float) -> dict:
+        """The values of :meth:`evaluate` alone (one RNEA, scalar arithmetic where numpy's overhead dominates)."""
+        mu, mudot = v.copy(), np.array(vdot, dtype=float)
+        if self.base_in_v:  # μ = Pᵀ v, μ' = Pᵀ v' + (Pᵀ)' v
+            x, y, w = v[:3].tolist()
+            ax, ay = mudot[:2].tolist()
+            mu[0], mu[1] = c * x + s * y, -s * x + c * y
+            mudot[0] = c * ax + s * ay + w * (-s * x + c * y)
+            mudot[1] = -s * ax + c * ay - w * (c * x + s * y)
+        nu_b = self.N0.dot(mu)
+        qf, vf, af = self._qf, self._vf, self._af
+        qf[7:] = q[3:]
+        vf[self.ff_cols] = nu_b
+        af[self.ff_cols] = self.N0.dot(mudot)
+        tau_ff = pin.rnea(self.model, self.data, qf, vf, af)
+        rb = tau_ff[self.planar_rows]  # a copy (index array)
+        fx, fy, fz, mx, my = tau_ff[:5].tolist()
+        if self.robot._has_friction:
+            rb += self.robot.damping * nu_b
+        rb[self.E_rows] -= u
+        h = self.h
+        g = np.array((fz, mx + h * fy, my - h * fx))
+        return {
+            "g": g,
+            "ll": self.gm._W.dot(rb),
+            "normal": self.gm._Gp.dot(g),
+            "zmp": np.array((-g[2] / fz, g[1] / fz)),
+        }
 
 
 class _GroundInequality(CostTerm):
@@ -182,15 +255,48 @@ class _GroundInequality(CostTerm):
             robot.__dict__["_ground_terms"] = cached
         self.terms = cached
 
-    def _inequality(self, values, jacobians) -> tuple[np.ndarray, np.ndarray]:
+    def _inequality(self, values, jacobians) -> tuple[np.ndarray, np.ndarray | None]:
         raise NotImplementedError
+
+    def offer_dynamics(self, q, v, u, vdot=None, derivatives=None) -> None:
+        """The action model's v' (and its derivatives) at this node: see :meth:`GroundTerms.offer`."""
+        if u is not None:
+            self.terms.offer(q, v, u, vdot, derivatives)
 
     def residual(self, q, v, u):
         if u is None:
             return np.zeros(0)
-        values, jac = self.terms.evaluate(q, v, u)
-        gi, _ = self._inequality(values, jac)
+        values, _ = self.terms.evaluate(q, v, u, derivatives=False)
+        gi, _ = self._inequality(values, None)
         return np.minimum(gi, 0.0)
+
+    def accumulate(self, q, v, u, acc) -> None:
+        """Add ℓ and its Gauss-Newton derivatives: nothing where every g_i ≥ 0 (the values alone decide).
+
+        The derivatives (:meth:`GroundTerms.evaluate`) are computed only at a node where a row is
+        active, and only the active rows enter ℓ_x, ℓ_u, ℓ_xx, ℓ_uu, ℓ_xu.
+        """
+        if u is None:
+            return
+        values, _ = self.terms.evaluate(q, v, u, derivatives=False)
+        gi, _ = self._inequality(values, None)
+        active = gi < 0.0
+        if not active.any():
+            return
+        values, jac = self.terms.evaluate(q, v, u)
+        gi, G = self._inequality(values, jac)
+        r, G = gi[active], G[active]
+        nx = self.robot.n + self.robot.nv
+        Gx, Gu = G[:, :nx], G[:, nx:]
+        w = self.weight
+        wr = w * r
+        acc.value += 0.5 * w * float(r @ r)
+        acc.Lx += Gx.T.dot(wr)
+        acc.Lu += Gu.T.dot(wr)
+        wGx = w * Gx
+        acc.Lxx += Gx.T.dot(wGx)
+        acc.Luu += w * Gu.T.dot(Gu)
+        acc.Lxu += wGx.T.dot(Gu)
 
     def residual_jacobians(self, q, v, u):
         r = self.robot
@@ -225,7 +331,7 @@ class ZMPMarginCost(_GroundInequality):
     def _inequality(self, values, jac):
         t = self.terms
         s = np.einsum("ij,ij->i", t.inward, values["zmp"] - t.vertices)
-        return s - self.margin, t.inward @ jac["zmp"]
+        return s - self.margin, None if jac is None else t.inward @ jac["zmp"]
 
 
 class FrictionCost(_GroundInequality):
@@ -249,12 +355,14 @@ class FrictionCost(_GroundInequality):
         t = self.terms
         m = t.m
         L, A = values["ll"][:m], values["ll"][m:]
-        dL, dA = jac["ll"][:m], jac["ll"][m:]
         ft = np.hypot(L, A)
-        safe = np.where(ft > 0, ft, 1.0)
-        dft = (L[:, None] * dL + A[:, None] * dA) / safe[:, None]
         mu = t.gm.mu * (1.0 - self.margin)
         g = mu * values["normal"] - ft
+        if jac is None:
+            return g[t.traction], None
+        dL, dA = jac["ll"][:m], jac["ll"][m:]
+        safe = np.where(ft > 0, ft, 1.0)
+        dft = (L[:, None] * dL + A[:, None] * dA) / safe[:, None]
         G = mu[:, None] * jac["normal"] - dft
         return g[t.traction], G[t.traction]
 
@@ -277,7 +385,7 @@ class MinNormalForceCost(_GroundInequality):
         self.minimum = minimum
 
     def _inequality(self, values, jac):
-        return values["normal"] - self.minimum, jac["normal"]
+        return values["normal"] - self.minimum, None if jac is None else jac["normal"]
 
 
 __all__ = ["FrictionCost", "GroundTerms", "MinNormalForceCost", "ZMPMarginCost", "free_flyer_body_model"]
