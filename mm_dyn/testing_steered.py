@@ -30,6 +30,7 @@ from .steered_platforms import CarLike, SteeredPlatform, Swerve
 from .testing_arrangements import BASE_LINK, PlatformBuilder, _passive_casters, _radius, register_arrangement
 
 Z = np.array([0.0, 0.0, 1.0])
+MODULE_DEFECTS = (None, "tilted_steering", "wheel_not_carried", "steered_trail", "module_axles_differ")
 
 
 def _rpy_of(R: np.ndarray) -> tuple[float, float, float]:
@@ -58,14 +59,21 @@ def steered_module(
         position: (x, y) of the steering axis in the platform frame [m].
         radius: Wheel radius [m].
         axle_angle: Direction of the wheels' axle at zero steering, from the platform's x axis [rad].
-        wheels: 1 (the contact on the steering axis) or 2 (at ``±half_gap`` [m] along the axle).
-        half_gap: Half the distance between a module's two wheels [m].
+        wheels: 1 (the contact on the steering axis) or 2 (at ``+half_gap`` and, 30 % of the time,
+            ``-[0.5, 1.5] half_gap`` otherwise ``-half_gap`` [m] along the axle).
+        half_gap: The first wheel's distance from the steering axis in a two-wheel module [m].
         kind: ``"continuous"`` or ``"revolute"`` (limits ``±limit`` [rad]).
         limit: The revolute steering limit [rad].
         defect: ``"tilted_steering"`` (axis 11 deg off the vertical), ``"wheel_not_carried"`` (the
-            wheel joint on the platform body), ``"steered_trail"`` (the contact 3 cm behind the
-            axis), ``"module_axles_differ"`` (a module's second wheel turned by 0.3 rad); None.
+            wheel joint on the platform body), ``"steered_trail"`` (the contact 3 cm behind the axis),
+            ``"module_axles_differ"`` (a module's second wheel turned by 0.3 rad); None.
     """
+    if wheels not in (1, 2):
+        raise InvalidArgumentError("wheels", wheels, "1 (a steered wheel) or 2 (a two-wheel module)")
+    if kind not in ("continuous", "revolute"):
+        raise InvalidArgumentError("kind", kind, "'continuous' or 'revolute' (the steering joint's type)")
+    if defect not in MODULE_DEFECTS:
+        raise InvalidArgumentError("defect", defect, f"one of {MODULE_DEFECTS}")
     rng = b.rng
     height = radius + float(rng.uniform(0.02, 0.2))
     R = random_rotation(rng) if rng.random() < 0.7 else np.eye(3)
@@ -97,7 +105,8 @@ def steered_module(
             centres = [drop + 0.03 * np.cross(Z, axle)]
         names = [name + "_wheel"]
     else:
-        centres = [drop + half_gap * axle, drop - half_gap * axle]
+        other = half_gap * (float(rng.uniform(0.5, 1.5)) if rng.random() < 0.3 else 1.0)  # sometimes off-centre
+        centres = [drop + half_gap * axle, drop - other * axle]
         names = [name + "_wheel_l", name + "_wheel_r"]
     joints = []
     for k, (wname, centre) in enumerate(zip(names, centres, strict=True)):
@@ -115,15 +124,16 @@ def steered_module(
 
 
 def steered_casters(rng: np.random.Generator, b: PlatformBuilder, defect: str | None) -> Platform:
-    """Class (2,1): one steered drive wheel (zero trail) and 1-3 passive casters."""
+    """Class (2,1): one steered drive wheel (zero trail; 30 % a two-wheel module) and 1-3 passive casters."""
     r = _radius(rng)
     pos = rng.uniform(-0.3, 0.3, size=2)
     kind = "continuous" if rng.random() < 0.5 else "revolute"
     limit = float(rng.uniform(0.5, math.pi))
     steered_defect = defect if defect in ("tilted_steering", "wheel_not_carried", "steered_trail") else None
-    wheel = steered_module(
-        b, "steered", pos, r, float(rng.uniform(-math.pi, math.pi)), 1, 0.0, kind, limit, steered_defect
-    )
+    pair = defect != "steered_trail" and rng.random() < 0.3  # sometimes a PR2-type two-wheel module
+    gap = float(rng.uniform(0.03, 0.08))
+    angle = float(rng.uniform(-math.pi, math.pi))
+    wheel = steered_module(b, "steered", pos, r, angle, 2 if pair else 1, gap, kind, limit, steered_defect)
     casters = _passive_casters(rng, b, int(rng.integers(1, 4)), defect)
     return SteeredPlatform([wheel], casters=casters)
 
@@ -132,9 +142,10 @@ def car_like(rng: np.random.Generator, b: PlatformBuilder, defect: str | None) -
     """Class (1,1): a rear axle and two steered front wheels tied by the Ackermann condition.
 
     The car's forward direction is at a random heading ψ in the platform frame, wheelbase L ∈ [0.3, 0.9] m,
-    rear and front tracks T ∈ [0.25, 0.7] m. The steering limit β_max ≤ atan(L / (T_r + 0.2)) keeps the
-    instantaneous centre of rotation at least ~0.1 m from the drive wheel's (rear-left) contact, where the
-    rear-left speed could not set the motion.
+    rear and front tracks T ∈ [0.25, 0.7] m. On the 80 % with revolute steering joints, the limit
+    |β| ≤ β_max = min(0.7, atan(L / (T_r + 0.2))) keeps the instantaneous centre of rotation at least 0.2 m
+    from the drive wheel's (rear-left) contact, where the rear-left speed could not set the motion; the
+    others have continuous steering joints, whose random angles can come near that point.
     """
     r = _radius(rng)
     psi = float(rng.uniform(-math.pi, math.pi))
@@ -165,7 +176,7 @@ def car_like(rng: np.random.Generator, b: PlatformBuilder, defect: str | None) -
 
 
 def swerve(rng: np.random.Generator, b: PlatformBuilder, defect: str | None) -> Platform:
-    """Class (1,2): 2-4 steering modules around the centre, each one wheel or a PR2-type pair."""
+    """Class (1,2): 2-4 steering modules around the centre, each one wheel or a PR2-type pair; 20 % a caster."""
     count = int(rng.integers(2, 5))
     if defect == "coincident_defining":
         count = max(count, 3)  # a coordinated module, whose ICR the first and last fix
@@ -202,7 +213,8 @@ def swerve(rng: np.random.Generator, b: PlatformBuilder, defect: str | None) -> 
                 mod_defect,
             )
         )
-    return Swerve(modules)
+    casters = _passive_casters(rng, b, 1, defect) if rng.random() < 0.2 else []
+    return Swerve(modules, casters=casters)
 
 
 def skid_steer(rng: np.random.Generator, b: PlatformBuilder, defect: str | None) -> Platform:
