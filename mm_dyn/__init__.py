@@ -47,6 +47,7 @@ from .robot import MobileManipulator
 from .simulation import Trajectory, simulate
 from .skid_steer import SkidSteer
 from .steered_platforms import CarLike, SteeredPlatform, Swerve
+from .undeclared_wheels import UndeclaredWheelWarning
 
 __version__ = "0.1.0"
 
@@ -92,6 +93,7 @@ __all__ = [
     "Swerve",
     "Trajectory",
     "URDFError",
+    "UndeclaredWheelWarning",
     "UnknownRobotError",
     "Wheel",
     "WheelError",

@@ -34,6 +34,7 @@ from .bundled import BUNDLED, _Bundled, bundled_robots, urdf_directory
 from .description import Description, read_description
 from .exceptions import FrameNotFoundError, InvalidArgumentError, ShapeError, UnknownRobotError, URDFError
 from .platforms import Platform
+from .undeclared_wheels import warn_undeclared_wheels
 from .urdf_model import (
     MimicSpec,
     append,
@@ -127,6 +128,7 @@ def _finish(
     make_visual,
     friction: bool,
     source: str,
+    descriptions: Sequence[Description] = (),
 ):
     from .robot import MobileManipulator  # noqa: PLC0415 (robot.py re-exports load and compose)
 
@@ -142,7 +144,7 @@ def _finish(
     def visual_builder():
         return make_visual(ids, qref)
 
-    return MobileManipulator(
+    robot = MobileManipulator(
         model.name,
         reduced,
         platform,
@@ -154,7 +156,10 @@ def _finish(
         mimics=kept,
         passive_joints=passive,
         locked_joints=values,
+        descriptions=descriptions,
     )
+    warn_undeclared_wheels(robot)
+    return robot
 
 
 def load(
@@ -243,6 +248,7 @@ def load(
         make_visual,
         friction,
         str(desc.path),
+        (desc,),
     )
 
 
@@ -358,7 +364,17 @@ def compose(
         return visual_from_urdf(base, parts, ids, qref)
 
     return _finish(
-        model, platform, radii, end_effector, mimics, locked_joints, passive_joints, make_visual, friction, source
+        model,
+        platform,
+        radii,
+        end_effector,
+        mimics,
+        locked_joints,
+        passive_joints,
+        make_visual,
+        friction,
+        source,
+        (p_desc, a_desc),
     )
 
 

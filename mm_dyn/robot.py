@@ -9,6 +9,7 @@ the coordinates are described in :mod:`mm_dyn.coordinates`, the wheel model in
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
@@ -32,10 +33,12 @@ from .exceptions import (
 from .kinematics import KinematicsMixin
 from .platforms import Platform
 from .skid_steer import SkidSteer, SkidSteerConstraint
-from .body_frame_steered import SteeredBodyFrame
 from .steered_constraint import SteeredConstraint
 from .urdf_model import BASE_JOINT_NAMES, PLATFORM_FRAME, MimicSpec, find_frame
 from .wheel_geometry import resolve_steered, resolve_wheels
+
+if TYPE_CHECKING:
+    from .description import Description
 
 
 class MobileManipulator(
@@ -84,12 +87,15 @@ class MobileManipulator(
         mimics: Sequence[MimicSpec] = (),
         passive_joints: Sequence[str] = (),
         locked_joints: dict[str, float] | None = None,
+        descriptions: Sequence[Description] = (),
     ) -> None:
         self.name = name
         self.model = model
         self.data = model.createData()
         self.platform = platform
         self.source = source
+        #: the descriptions the robot was read from (one, or the platform's and the arm's for compose)
+        self.descriptions: tuple[Description, ...] = tuple(descriptions)
         self._visual_builder = visual_builder
         self._visual_model = None
         self._mimic_specs = tuple(mimics)
@@ -123,6 +129,7 @@ class MobileManipulator(
             mimics=self._mimic_specs,
             passive_joints=self.passive_joints,
             locked_joints=self.locked_joints,
+            descriptions=self.descriptions,
         )
 
     def refresh(self) -> None:
@@ -207,9 +214,11 @@ class MobileManipulator(
 
     def _index_of_joint(self, name: str, role: str = "joint") -> int:
         if not isinstance(name, str) or name not in self.coordinate_names:
-            if "wheel" in role and isinstance(name, str) and self.model.existFrame(name, pin.FrameType.FIXED_JOINT):
-                if name not in {f.name for f in self.model.frames if f.type == pin.FrameType.JOINT}:
-                    raise WheelError(name, "it is a fixed joint; a wheel must be a revolute or continuous joint")
+            fixed = isinstance(name, str) and self.model.existFrame(name, pin.FrameType.FIXED_JOINT)
+            if fixed and name not in {f.name for f in self.model.frames if f.type == pin.FrameType.JOINT}:
+                # a fixed joint of the URDF is a frame, not a coordinate: say so rather than "unknown"
+                kind = "a wheel" if "wheel" in role else f"a {role}"
+                raise WheelError(name, f"it is a fixed joint; {kind} must be a revolute or continuous joint")
             raise JointNotFoundError(str(name), self.coordinate_names, role)
         return self.coordinate_names.index(name)
 
@@ -220,14 +229,8 @@ class MobileManipulator(
         return out
 
     def _setup_steered_dynamics(self) -> None:
-        # steered bases: the full dynamics by the KKT solve with the platform-frame rows A_b(β)
-        # (mm_dyn.body_frame_steered); v holds no base rates (x', y' are dependent), so mu = v
-        if self.steered:
-            if self._base_in_v or self._base_inputs:
-                self._fast = False  # not reached by the steered platform classes: the reduced path
-                return
-            self._steered_body = SteeredBodyFrame(self._body, self.constraint.caster_basis)
-            self._plain = False
+        if self.steered:  # the KKT solve with the platform-frame rows A_b(β) (mm_dyn.body_frame_path)
+            self._setup_steered_fast_path()
 
     def _setup_wheels(self, wheel_radii: dict[str, float | None]) -> None:
         m = self.model

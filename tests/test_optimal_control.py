@@ -178,6 +178,7 @@ def test_mpc_tracks_a_line_with_another_plant():
     assert np.abs(traj.constraint_violation()).max() < 1e-8
 
 
+@pytest.mark.slow  # 5-7 s each
 @pytest.mark.parametrize("mu", [1e-9, None])
 def test_mpc_torque_does_not_alternate_on_a_redundant_task(mu):
     """planar_2dof tracks the 5.3 circle with its end effector alone (2 of 4 inputs free).

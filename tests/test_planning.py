@@ -754,6 +754,7 @@ def test_runs_unchanged_on_an_omnidirectional_platform():
         assert plan.max_no_slip_violation < 1e-8
 
 
+@pytest.mark.slow  # 7-20 s: the planner on a 20-coordinate robot
 def test_runs_unchanged_on_tiago():
     robot = make_robot("tiago")
     q0 = robot.neutral()

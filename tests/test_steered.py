@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
 
 import mm_dyn
+from mm_dyn.testing import random_robot
 
 from .derivative_checks import central, rel
 from .steered_truth import SteeredGeometry, kkt_qddot
@@ -235,3 +237,14 @@ def test_a_base_that_cannot_be_described_has_no_constraint_count():
         mm_dyn.load("planar_2dof", mm_dyn.Omnidirectional(wheels))
     msg = str(err.value)
     assert "left_wheel_joint" in msg and "constraints on" not in msg and "SteeredPlatform" in msg
+
+
+def test_a_steering_joint_written_as_fixed_is_named_as_fixed_not_unknown(tmp_path):
+    """A fixed steering joint exists in the URDF: the error says it is fixed, not that it is unknown."""
+    rr = random_robot(0, kind="steered_casters")
+    text, count = re.subn(r'(<joint name="steered_steer" type=")\w+(")', r"\1fixed\2", rr.urdf)
+    assert count == 1
+    path = tmp_path / "fixed_steering.urdf"
+    path.write_text(text)
+    with pytest.raises(mm_dyn.WheelError, match=r"steered_steer.*fixed joint.*revolute or continuous"):
+        mm_dyn.load(path, **rr.load_kwargs())

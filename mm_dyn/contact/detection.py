@@ -7,10 +7,11 @@ each), a cylinder lying on its side (its lowest line's midpoint) or standing on 
 floor (its bottom disc's centre). Only geometry on links fixed to the platform body
 counts: wheels and everything on a joint move.
 
-The collision elements are read from the robot's URDF (``robot.source``) with the
-standard library's XML parser and placed with the robot's own Pinocchio frames, so no
-mesh has to be found (a mesh never counts as a support point: its lowest point is
-not known without loading it).
+The collision elements are read from the robot's descriptions (``robot.descriptions``:
+the URDF text it was loaded from, xacro expanded) with the standard library's XML
+parser and placed with the robot's own Pinocchio frames, so no mesh has to be found
+(a mesh never counts as a support point: its lowest point is not known without
+loading it).
 """
 
 from __future__ import annotations
@@ -34,13 +35,28 @@ def _origin(elem) -> pin.SE3:
     return pin.SE3(pin.rpy.rpyToMatrix(*rpy), xyz)
 
 
-def _sources(robot) -> list[Path]:
+def _roots(robot) -> list[ET.Element]:
+    """The URDF roots of the robot's descriptions: the text it was loaded from (xacro expanded), not the file.
+
+    A robot built without a description (``MobileManipulator(...)`` by hand) falls back to its ``source``
+    files, read as URDF.
+    """
+    roots = []
+    for desc in robot.descriptions:
+        try:
+            roots.append(ET.fromstring(desc.xml))
+        except ET.ParseError:
+            continue
+    if roots or robot.source is None:
+        return roots
     src = robot.source
-    if src is None:
-        return []
-    if Path(src).is_file():
-        return [Path(src)]
-    return [Path(p) for p in str(src).split("+") if Path(p).is_file()]
+    paths = [Path(src)] if Path(src).is_file() else [Path(p) for p in str(src).split("+") if Path(p).is_file()]
+    for path in paths:
+        try:
+            roots.append(ET.parse(path).getroot())
+        except (ET.ParseError, OSError):
+            continue
+    return roots
 
 
 def collision_primitives(robot) -> list[tuple[str, str, pin.SE3, tuple[float, ...]]]:
@@ -52,11 +68,7 @@ def collision_primitives(robot) -> list[tuple[str, str, pin.SE3, tuple[float, ..
     """
     model = robot.model
     out = []
-    for path in _sources(robot):
-        try:
-            root = ET.parse(path).getroot()
-        except (ET.ParseError, OSError):
-            continue
+    for root in _roots(robot):
         for link in root.iter("link"):
             name = link.get("name")
             fid = find_frame(model, name)

@@ -5,7 +5,7 @@
 :class:`~mm_dyn.description.packages.PackageIndex`), every mesh ``filename``
 (``package://``, ``file://``, relative) that can be found is replaced by the
 file's absolute path, and the resulting URDF text is checked once
-(``mm_dyn.urdf_validation`` where it is installed). Every consumer then reads
+(:func:`mm_dyn.urdf_validation.validate_urdf_xml`). Every consumer then reads
 that same text:
 
 - Pinocchio's kinematic model (:meth:`Description.model`, ``buildModelFromXML``);
@@ -31,15 +31,11 @@ import pinocchio as pin
 
 from ..exceptions import InvalidArgumentError, PackageNotFoundError, URDFError
 from ..urdf_model import MimicSpec, unique_frame_names
+from ..urdf_validation import validate_urdf_xml
 from . import _unresolved
 from .meshes import mesh_vertices, mesh_wheel_radius
 from .packages import PackageIndex
 from .xacro import XacroResult, expand_xacro
-
-try:  # the URDF checks of mm_dyn.urdf_validation, where that module is installed
-    from ..urdf_validation import validate_urdf_xml
-except ImportError:  # pragma: no cover - depends on the other module being present
-    validate_urdf_xml = None
 
 RadiusSource = Literal["primitive", "mesh", "given"]
 #: The ``filename`` of a ``<mesh>`` or ``<texture>`` element (not of Gazebo's ``<plugin>``).
@@ -301,6 +297,5 @@ def read_description(
     if "<robot" not in text:
         raise URDFError(str(path), "not a URDF file (no <robot> element)")
     text, found, missing = _resolve_meshes(text, path.parent.resolve(), packages)
-    if validate_urdf_xml is not None:
-        validate_urdf_xml(text, str(path))
+    validate_urdf_xml(text, str(path))
     return Description(path, text, packages, expanded, found, missing)
