@@ -10,6 +10,9 @@ controller::
     vdot = robot.forward_dynamics(q, v, tau=[0.0, 0.0, 0.0, 0.0])
 """
 
+from pathlib import Path as _Path
+
+from . import _source_tree
 from .bundled import bundled_robots, example_robot_data_urdf, urdf_directory
 from .constraints import MimicJoint, PlatformConstraint, ResolvedCaster, ResolvedWheel
 from .contact import Contact, GroundForces
@@ -50,6 +53,8 @@ from .steered_platforms import CarLike, SteeredPlatform, Swerve
 from .undeclared_wheels import UndeclaredWheelWarning
 
 __version__ = "0.1.0"
+
+_source_tree.install(_Path(__file__).resolve().parent)  # mm_dyn.controllers from a source checkout too
 
 __all__ = [
     "MODEL_VARIANTS",
