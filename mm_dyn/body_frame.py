@@ -52,18 +52,18 @@ import pinocchio as pin
 from .caster_basis import CasterGeometry
 
 
-def body_frame_model(model: pin.Model) -> pin.Model:
-    """The same tree with a ``JointModelPlanar`` base and continuous joints as 1-DOF revolute joints.
+def tree_on_base(model: pin.Model, base_joint: pin.JointModel, suffix: str, base_name: str) -> pin.Model:
+    """The tree of ``model`` above its planar base (joints 1-3) on the joint ``base_joint`` instead.
 
-    Its velocity is nu = (platform-frame x', y', phi', the other joint speeds): with
-    q' = T(phi) nu, its CRBA gives M_b = Tᵀ M T and its RNEA at zero acceleration
-    gives h_b = Tᵀ (M T' nu + C q' + g). Its configuration is (x, y, cos phi, sin phi,
-    joint angles) with no (cos, sin) pair for the other joints.
+    The platform body's inertia (joints 1-3's bodies) goes on the new base joint; continuous joints become
+    1-DOF revolute joints about the same axis, so every other joint has one configuration coordinate.
+    Used for the platform-frame model (``JointModelPlanar``) and the ground-contact terms' free-flyer
+    model (``JointModelFreeFlyer``); the caller sets the armature of its velocity layout.
     """
     out = pin.Model()
-    out.name = model.name + "_body"
+    out.name = model.name + suffix
     out.gravity = model.gravity
-    base = out.addJoint(0, pin.JointModelPlanar(), pin.SE3.Identity(), "platform_planar")
+    base = out.addJoint(0, base_joint, pin.SE3.Identity(), base_name)
     out.appendBodyToJoint(base, model.inertias[1] + model.inertias[2] + model.inertias[3], pin.SE3.Identity())
     for jid in range(4, model.njoints):
         jm = model.joints[jid]
@@ -76,6 +76,18 @@ def body_frame_model(model: pin.Model) -> pin.Model:
         new_parent = base if parent <= 3 else parent - 2
         nid = out.addJoint(new_parent, jm, model.jointPlacements[jid], model.names[jid])
         out.appendBodyToJoint(nid, model.inertias[jid], pin.SE3.Identity())
+    return out
+
+
+def body_frame_model(model: pin.Model) -> pin.Model:
+    """The same tree with a ``JointModelPlanar`` base and continuous joints as 1-DOF revolute joints.
+
+    Its velocity is nu = (platform-frame x', y', phi', the other joint speeds): with
+    q' = T(phi) nu, its CRBA gives M_b = Tᵀ M T and its RNEA at zero acceleration
+    gives h_b = Tᵀ (M T' nu + C q' + g). Its configuration is (x, y, cos phi, sin phi,
+    joint angles) with no (cos, sin) pair for the other joints.
+    """
+    out = tree_on_base(model, pin.JointModelPlanar(), "_body", "platform_planar")
     out.armature = np.array(model.armature, dtype=float)  # same velocity layout (nv = n)
     return out
 

@@ -32,6 +32,7 @@ import math
 import numpy as np
 import pinocchio as pin
 
+from ..body_frame import tree_on_base
 from ..exceptions import InvalidArgumentError, PlatformError
 from .costs import CostTerm
 
@@ -39,22 +40,7 @@ from .costs import CostTerm
 def free_flyer_body_model(robot) -> pin.Model:
     """The robot's tree on a free-flyer base, continuous joints as 1-DOF revolute joints (nv = n + 3)."""
     model = robot.model
-    out = pin.Model()
-    out.name = model.name + "_free_flyer"
-    out.gravity = model.gravity
-    base = out.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "platform_free_flyer")
-    out.appendBodyToJoint(base, model.inertias[1] + model.inertias[2] + model.inertias[3], pin.SE3.Identity())
-    for jid in range(4, model.njoints):
-        jm = model.joints[jid]
-        if jm.nq == 2:
-            jd = jm.createData()
-            jm.calc(jd, np.array([1.0, 0.0]))
-            axis = np.asarray(jd.S).reshape(6, -1)[3:, 0]
-            jm = pin.JointModelRevoluteUnaligned(axis / np.linalg.norm(axis))
-        parent = model.parents[jid]
-        new_parent = base if parent <= 3 else parent - 2
-        nid = out.addJoint(new_parent, jm, model.jointPlacements[jid], model.names[jid])
-        out.appendBodyToJoint(nid, model.inertias[jid], pin.SE3.Identity())
+    out = tree_on_base(model, pin.JointModelFreeFlyer(), "_free_flyer", "platform_free_flyer")
     out.armature = np.concatenate([np.zeros(3), np.asarray(model.armature, dtype=float)])
     return out
 
