@@ -152,7 +152,6 @@ def planar_2dof() -> str:
     m_p, lx, ly, lz = 20.0, 0.6, 0.4, 0.15
     zc = 0.1 + lz / 2 - 0.05  # box from 0.05 m to 0.2 m above the ground
     d, h_arm = 0.25, 0.25
-    l1, l2, m1, m2, rad = 0.5, 0.3, 2.0, 1.0, 0.025
     parts = ['<?xml version="1.0"?>\n', '<robot name="planar_2dof">\n', MATERIALS]
     parts.append(
         _link(
@@ -183,45 +182,7 @@ def planar_2dof() -> str:
                 axis="0 1 0",
             )
         )
-    parts.append(
-        _link(
-            "arm_mount",
-            0.2,
-            (0, 0, 0.0125),
-            _inertia(1e-4, 1e-4, 1e-4),
-            _shape('<cylinder radius="0.04" length="0.025"/>', "0 0 0.0125", material="arm_blue"),
-        )
-    )
-    parts.append(_joint("arm_mount_joint", "fixed", "base_link", "arm_mount", f"{d} 0 {h_arm - 0.05}"))
-    for k, (length, mass, mat) in enumerate(((l1, m1, "arm_orange"), (l2, m2, "arm_blue")), start=1):
-        it, ia = _rod_inertia(mass, length, rad)
-        parts.append(
-            _link(
-                f"link{k}",
-                mass,
-                (length / 2, 0, 0),
-                _inertia(ia, it, it),
-                _shape(
-                    f'<cylinder radius="{rad}" length="{length}"/>', f"{length / 2} 0 0", "0 1.5707963267948966 0", mat
-                ),
-            )
-        )
-    parts.append(
-        _joint("joint1", "revolute", "arm_mount", "link1", "0 0 0.05", axis="0 0 1", limit=(-3.1416, 3.1416, 50, 5))
-    )
-    parts.append(
-        _joint("joint2", "revolute", "link1", "link2", f"{l1} 0 0", axis="0 0 1", limit=(-3.1416, 3.1416, 50, 5))
-    )
-    parts.append(
-        _link(
-            "tool",
-            0.0,
-            (0, 0, 0),
-            _inertia(0, 0, 0),
-            _geometry("visual", '<sphere radius="0.03"/>', "0 0 0", material="tool_red"),
-        )
-    )
-    parts.append(_joint("end_effector_joint", "fixed", "link2", "tool", f"{l2} 0 0"))
+    parts += _planar_arm(d, h_arm - 0.05)
     parts.append("</robot>\n")
     return "".join(parts)
 
