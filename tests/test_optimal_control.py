@@ -210,6 +210,7 @@ def test_mpc_torque_does_not_alternate_on_a_redundant_task(mu):
         assert np.median(change) > 0.1, np.median(change)
 
 
+@pytest.mark.slow  # 5-9 s: a 2 s MPC run
 def test_mpc_sampling_faster_than_the_nodes_respects_torque_bounds():
     """Period 10 ms over 20 ms nodes (the warm start shifts by half a node); tight wheel bounds stay respected."""
     robot = mm_dyn.load("planar_2dof")

@@ -454,6 +454,7 @@ def test_lbfgs_reaches_the_transcription_optimum():
     assert result.plan.max_path_error < 1e-6 and result.plan.max_no_slip_violation < 1e-8
 
 
+@pytest.mark.slow  # 2-5 s: two L-BFGS searches
 def test_lbfgs_cutoff_stops_rejected_trials_without_changing_the_search():
     """The line search's cut-off against the same search with every trial plan run to its end."""
     import math
