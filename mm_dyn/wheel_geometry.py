@@ -38,6 +38,12 @@ def _revolute(model: pin.Model, jid: int, joint: str) -> None:
         raise WheelError(joint, f"it is a {short} joint; a wheel must be a revolute or continuous joint")
 
 
+def _carriers(model: pin.Model, jid: int, mount: int | None = None) -> list[int]:
+    """Joints between the platform body (or ``mount``, a joint on the path) and joint ``jid``, both excluded."""
+    skip = {0, 1, 2, 3, jid} if mount is None else {0, 1, 2, 3, mount, jid}
+    return [s for s in model.supports[jid] if s not in skip]
+
+
 def _axis_in_platform(model: pin.Model, data: pin.Data, q0: np.ndarray, jid: int, idx: int) -> np.ndarray:
     axis = pin.computeJointJacobian(model, data, q0, jid)[3:, idx]
     axis = data.oMi[_YAW_JOINT].rotation.T @ (data.oMi[jid].rotation @ axis)
@@ -61,7 +67,7 @@ def resolve_wheels(
         idx = index_of_joint(spec.joint, "wheel joint")
         jid = joint_of_index[idx]
         _revolute(model, jid, spec.joint)
-        support = [s for s in model.supports[jid] if s not in (0, 1, 2, 3, jid)]
+        support = _carriers(model, jid)
         if support:
             raise WheelError(
                 spec.joint,
@@ -94,9 +100,9 @@ def resolve_wheels(
         s_id, w_id = joint_of_index[s_idx], joint_of_index[w_idx]
         _revolute(model, s_id, c.swivel)
         _revolute(model, w_id, c.wheel)
-        if [s for s in model.supports[s_id] if s not in (0, 1, 2, 3, s_id)]:
+        if _carriers(model, s_id):
             raise WheelError(c.swivel, "a caster's swivel joint must be mounted on the platform body")
-        between = [s for s in model.supports[w_id] if s not in (0, 1, 2, 3, s_id, w_id)]
+        between = _carriers(model, w_id, s_id)
         if s_id not in model.supports[w_id] or between:
             raise WheelError(
                 c.wheel, f"a caster's wheel joint must be carried directly by its swivel joint {c.swivel!r}"
@@ -148,7 +154,7 @@ def resolve_steered(
         s_idx = index_of_joint(spec.steer, "steering joint")
         s_id = joint_of_index[s_idx]
         _revolute(model, s_id, spec.steer)
-        carried = [s for s in model.supports[s_id] if s not in (0, 1, 2, 3, s_id)]
+        carried = _carriers(model, s_id)
         if carried:
             raise WheelError(
                 spec.steer,
@@ -169,7 +175,7 @@ def resolve_steered(
             idx = index_of_joint(wname, "steered wheel joint")
             jid = joint_of_index[idx]
             _revolute(model, jid, wname)
-            between = [s for s in model.supports[jid] if s not in (0, 1, 2, 3, s_id, jid)]
+            between = _carriers(model, jid, s_id)
             if s_id not in model.supports[jid] or between:
                 raise WheelError(
                     wname,
