@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from mm_dyn import experiments
+from mm_dyn.robot import load
 
 
 @pytest.fixture(scope="module")
@@ -29,6 +30,17 @@ def test_mpc_experiment(mpc_run):
     assert r51["task1"]["ee_rms_after_settle_m"] < 2e-3
     assert r51["task2"]["ee_rms_m"] < 5e-3
     assert r51["mpc"]["slip_max_m_per_s"] < 1e-8
+    # ground forces: task 1's; none under the end-effector force (mm_dyn.contact takes no external force)
+    for k in ("task2", "mpc"):
+        assert r51[k]["min_tip_over_margin_m"] is None and "external force" in r51[k]["ground_contact"]
+    robot = load("planar_2dof")
+    poly = robot.ground_forces(robot.neutral(), np.zeros(robot.nv), vdot=np.zeros(robot.nv)).polygon[:, :2]
+    edges = np.roll(poly, -1, axis=0) - poly
+    normals = np.column_stack([-edges[:, 1], edges[:, 0]]) / np.linalg.norm(edges, axis=1)[:, None]
+    width = min(np.max((poly - poly[i]) @ normals[i]) for i in range(len(poly)))
+    # inside the polygon, never farther from its edge than half its smallest width
+    assert 0.0 < r51["task1"]["min_tip_over_margin_m"] <= width / 2
+    assert r51["task1"]["max_friction_utilisation"] > 0.0  # 13.7 in the start-up transient: the wheels slip
     assert set(metrics["5.3"]) == {"line", "circle", "platform_line"}
     t_final = metrics["settings"]["t_final_used_s"]
     for name, runs in metrics["5.3"].items():

@@ -31,6 +31,7 @@ import numpy as np
 
 from mm_dyn.controllers import SlidingModeController, TwoStepController
 
+from ..contact.series import ground_series
 from ..optimal_control import FramePositionCost, MPCController, StateCost, TorqueRegularization, VelocityRegularization
 from ..robot import load
 from ..simulation import simulate
@@ -344,6 +345,13 @@ def _section_51(t_end: float | None) -> tuple[dict, dict]:
     )
     err = np.linalg.norm(traj.ee_position[:, :2] - desired(traj.t), axis=1)
     settle = traj.t >= s["settle_s"]
+    # ground forces (mm_dyn.contact) of task 1 only: they take no external force, and from t_switch on
+    # the end-effector force pushes on the robot (its input-space equivalent is no floor load)
+    no_ground = dict.fromkeys(("min_tip_over_margin_m", "max_friction_utilisation", "min_normal_N"))
+    no_ground["ground_contact"] = (
+        f"the {np.linalg.norm(force):g} N end-effector force from t = {t_switch:g} s is an external force, "
+        "which mm_dyn.contact's ground forces do not take (task 1's are in task1)"
+    )
     out = {}
     for name, sel in (("task1", traj.t < t_switch), ("task2", traj.t >= t_switch)):
         if not sel.any():
@@ -355,6 +363,12 @@ def _section_51(t_end: float | None) -> tuple[dict, dict]:
             "half_tau_norm_sq_mean_Nm2": float(np.mean(0.5 * np.sum(tau_ctrl[sel] ** 2, axis=1))),
             **torque_metrics(tau_ctrl[sel], robot.input_names),
         }
+        if name == "task1":
+            g = ground_series(robot, traj.t[sel], traj.q[sel], traj.v[sel], tau_ctrl[sel])
+            m.update(min_tip_over_margin_m=g.min_tip_over_margin, max_friction_utilisation=g.max_friction_utilisation)
+            m["min_normal_N"] = g.min_normal
+        else:
+            m.update(no_ground)
         out[name] = m
     whole = {
         "ee_rms_m": rms(err),
@@ -363,6 +377,7 @@ def _section_51(t_end: float | None) -> tuple[dict, dict]:
         "slip_max_m_per_s": _slip(traj),
         "wall_time_s": traj.wall_time,
         **_mpc_metrics(ctrl),
+        **no_ground,
     }
     return {"mpc": whole, **out}, {("double_task", "mpc"): (traj, err)}
 
@@ -503,6 +518,7 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
             m.get("ee_rms_after_settle_m") or float("nan"),
             m["tau_peak_Nm"],
             m["tau_rms_Nm"],
+            *ground_columns(m),
         ]
         for k, m in r51.items()
         if k != "mpc"
@@ -510,9 +526,18 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
     print()
     print(
         format_table(
-            ["task", "ee RMS [m]", "ee max [m]", "ee RMS after 0.5 s [m]", "tau peak [N·m]", "tau RMS [N·m]"],
+            [
+                "task",
+                "ee RMS [m]",
+                "ee max [m]",
+                "ee RMS after 0.5 s [m]",
+                "tau peak [N·m]",
+                "tau RMS [N·m]",
+                *GROUND_HEADER,
+            ],
             rows51,
-            "5.1 double task at torque level (MPC; 10 N on the end effector in task 2)",
+            "5.1 double task at torque level (MPC; 10 N on the end effector in task 2; ground forces: task 1 "
+            "only, n/a under the external force)",
         )
     )
     print()

@@ -15,7 +15,9 @@ believe in, with the set-up of :mod:`mm_dyn.experiments.sliding_mode` (reference
 
 For each draw and path (line, circle): r = RMS EE error of computed torque / that of
 sliding mode. Reported: the fraction of draws with r > 1, the distribution of r, and the
-same outside the box. The records are stored (``inside/``, ``outside/``) and extended by a
+same outside the box; per set, path and controller the runs' ground-force figures
+(:func:`ground_summary`: the smallest tip-over margin, the largest friction utilisation, the
+fractions of runs that tip or slip). The records are stored (``inside/``, ``outside/``) and extended by a
 later call with more draws. ``mm-dyn reproduce all`` skips this experiment (it takes
 four 10 s runs per draw, 9-45 s of CPU by the machine); ``quick`` runs 4 draws of 1 s for tests.
 """
@@ -28,7 +30,16 @@ from pathlib import Path
 import numpy as np
 
 from ..studies import StudySpec, run_study, write_report
-from ._report import claim, format_table, print_claims, pyplot, save_figure, write_metrics
+from ._report import (
+    GROUND_HEADER,
+    claim,
+    format_table,
+    ground_columns,
+    print_claims,
+    pyplot,
+    save_figure,
+    write_metrics,
+)
 from .sliding_mode import SETTINGS as SM_SETTINGS
 
 #: Choices of the Monte-Carlo (written to metrics.json as "settings").
@@ -112,6 +123,61 @@ def _summary(r) -> dict:
         "ratio_quantiles": dict(zip(["min", "p05", "p25", "median", "p75", "p95", "max"], map(float, q), strict=True)),
         "ratio_geometric_mean_finite": float(np.exp(np.mean(np.log(x[np.isfinite(x) & (x > 0)])))),
     }
+
+
+#: Record columns of the ground-force figures (:mod:`mm_dyn.studies.runner`).
+GROUND_COLUMNS: tuple[str, str, str] = ("min_tip_over_margin_m", "max_friction_utilisation", "min_normal_N")
+
+
+def ground_summary(df) -> dict:
+    """The ground-force figures of a group of runs (records of :mod:`mm_dyn.studies.runner`).
+
+    Args:
+        df: The group's records.
+
+    Returns:
+        ``runs``, ``runs_with_figures`` (a run that raised or blew up has none), the smallest
+        ``min_tip_over_margin_m`` [m] and ``min_normal_N`` [N], the largest ``max_friction_utilisation``
+        [-] over those runs, and ``fraction_tipping`` (runs with a negative margin somewhere) and
+        ``fraction_slipping`` (runs with a utilisation above 1); None values and a ``ground_contact``
+        reason where no run has them (no support polygon, or records stored before mm-dyn recorded them).
+    """
+    n = len(df)
+    recorded = all(c in df for c in GROUND_COLUMNS)
+    has = df[list(GROUND_COLUMNS)].notna().all(axis=1).to_numpy() if recorded else np.zeros(n, dtype=bool)
+    if not has.any():
+        reasons = sorted(set(df["ground_contact"].dropna()) - {""}) if "ground_contact" in df else []
+        if reasons:
+            why = "; ".join(reasons)
+        elif n == 0:
+            why = "no runs in this group"
+        elif recorded:
+            why = "every run of the group raised or blew up"
+        else:
+            why = "the records were stored by an mm-dyn that did not record the ground forces"
+        out = dict.fromkeys((*GROUND_COLUMNS, "fraction_tipping", "fraction_slipping"))
+        return {"runs": n, "runs_with_figures": 0, **out, "ground_contact": why}
+    g = df[has]
+    margin = g.min_tip_over_margin_m.to_numpy(dtype=float)
+    util = g.max_friction_utilisation.to_numpy(dtype=float)
+    return {
+        "runs": n,
+        "runs_with_figures": int(has.sum()),
+        "min_tip_over_margin_m": float(margin.min()),
+        "max_friction_utilisation": float(util.max()),
+        "min_normal_N": float(g.min_normal_N.to_numpy(dtype=float).min()),
+        "fraction_tipping": float(np.mean(margin < 0.0)),
+        "fraction_slipping": float(np.mean(util > 1.0)),
+    }
+
+
+def _ground_results(df) -> dict:
+    """:func:`ground_summary` of a set's runs: all of them, and per path and controller."""
+    out = {"all_runs": ground_summary(df)}
+    for ref in ("line", "circle"):
+        d = df[df.reference == ref]
+        out[ref] = {c: ground_summary(d[d.controller == c]) for c in ("sliding_mode", "computed_torque")}
+    return out
 
 
 def _figure(inside, outside, box: float, out_dir: Path) -> str:
@@ -207,6 +273,9 @@ def run(
         r = ratios(df)
         if key == "outside":
             r = r[r.max_deviation > box]
+            df_g = df.merge(r[["draw", "reference"]], on=["draw", "reference"])  # the table's draws
+        else:
+            df_g = df
         tables[key] = r
         results[key] = {
             "box": b,
@@ -220,9 +289,10 @@ def run(
             "wall_time_s": res.wall_time_s,
             "cpu_time_of_runs_s": float(df.wall_time_s.sum()),
             **{ref: _summary(r[r.reference == ref]) for ref in ("line", "circle")},
+            "ground": _ground_results(df_g),
         }
     figures.append(_figure(tables["inside"], tables["outside"], box, out_dir))
-    claims, rows = [], []
+    claims, rows, ground_rows = [], [], []
     for ref in ("line", "circle"):
         si = results["inside"][ref]
         so = results["outside"][ref]
@@ -262,6 +332,10 @@ def run(
                         qd["max"],
                     ]
                 )
+        for key in ("inside", "outside"):
+            for c, g in results[key]["ground"][ref].items():
+                frac = [("n/a" if g[f] is None else g[f]) for f in ("fraction_tipping", "fraction_slipping")]
+                ground_rows.append([ref, key, c, g["runs_with_figures"], *ground_columns(g), *frac])
     settings = dict(s)
     settings.update({"t_final_used_s": t_final, "draws_used": n_in, "outside_draws_used": n_out})
     metrics = {
@@ -275,6 +349,9 @@ def run(
         "results": results,
         "claims": claims,
         "figures": figures,
+        "ground_note": "results.<set>.ground: over the runs of the set ('outside': the draws of the ratio table), "
+        "each run's figures from the ground forces at every sample (mm_dyn.contact); negative margin: the "
+        "robot tips, utilisation above 1: a wheel slips",
         "wall_time_s": time.perf_counter() - start,
     }
     write_metrics(out_dir, metrics)
@@ -297,8 +374,17 @@ def run(
             "('outside': ±45 % draws with a factor beyond ±30 %)",
         )
     )
+    print()
+    print(
+        format_table(
+            ["path", "set", "controller", "runs", *GROUND_HEADER, "P(tip)", "P(slip)"],
+            ground_rows,
+            "Ground forces over the runs (mm_dyn.contact): smallest tip-over margin, largest friction "
+            "utilisation, fraction of runs with a negative margin / a utilisation above 1",
+        )
+    )
     print_claims(claims)
     return metrics
 
 
-__all__ = ["SETTINGS", "ratios", "run", "study"]
+__all__ = ["GROUND_COLUMNS", "SETTINGS", "ground_summary", "ratios", "run", "study"]

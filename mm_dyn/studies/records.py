@@ -21,7 +21,7 @@ from .errors import StudyMismatchError, require
 #: Columns that identify a run, then its outcome; conditions and metrics follow, sorted.
 KEY_COLUMNS: tuple[str, ...] = ("run_id", "draw", "reference", "controller", "seed")
 STATUS_COLUMNS: tuple[str, ...] = ("status", "diverged", "error_type", "error", "t_end_s")
-_METRIC_PREFIXES = ("ee_", "joint_", "tau_", "slip_", "wall_")
+_METRIC_PREFIXES = ("ee_", "joint_", "tau_", "slip_", "wall_", "min_", "max_", "ground_")
 
 
 def to_frame(records):

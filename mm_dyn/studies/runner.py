@@ -13,6 +13,11 @@ that becomes NaN/inf, or an end-effector error beyond ``divergence_ee_error_m``,
 - ``joint_rms.<c>``, ``joint_max.<c>``: of q_c - q_{d,c} per tracked coordinate [m or rad];
 - ``tau_peak_Nm``, ``tau_rms_Nm``: max_t,i |τ_i|, sqrt(mean_t |τ|²) [N·m];
 - ``slip_max_m_per_s``: max_t |A(q) q'| of the rolling constraints [m/s];
+- ``min_tip_over_margin_m``, ``max_friction_utilisation``, ``min_normal_N``: the ground forces at
+  every sample (:func:`~mm_dyn.experiments._report.ground_metrics`): smallest signed ZMP margin to
+  the support polygon's edge [m] (negative: tips), largest |f_t| / (μ N) of any wheel [-] (above 1:
+  slips), smallest wheel load [N]; NaN with the reason in ``ground_contact`` where the plant has no
+  support polygon (``ground_contact`` is empty otherwise), NaN for a run that raised;
 - ``wall_time_s``: seconds of the simulation.
 """
 
@@ -125,6 +130,20 @@ def _nominal(spec_json: str):
     return studies[spec_json]
 
 
+def ground_record(traj) -> dict:
+    """The run's ground-force figures for its record (module docstring), from ``traj.ground``."""
+    from ..experiments._report import ground_metrics
+
+    m = ground_metrics(traj)
+    nan = float("nan")
+    return {
+        "min_tip_over_margin_m": nan if m["min_tip_over_margin_m"] is None else m["min_tip_over_margin_m"],
+        "max_friction_utilisation": nan if m["max_friction_utilisation"] is None else m["max_friction_utilisation"],
+        "min_normal_N": nan if m["min_normal_N"] is None else m["min_normal_N"],
+        "ground_contact": m.get("ground_contact", ""),
+    }
+
+
 def draw_conditions(conditions, seed: int, draw: int) -> dict[str, float]:
     """The values of every condition for one draw (labels in condition order)."""
     rng = run_rng(seed, draw)
@@ -189,6 +208,7 @@ def run_one(spec_json: str, draw: int, reference_name: str, controller_name: str
         rec["tau_rms_Nm"] = rms(traj.tau)
         rec["slip_max_m_per_s"] = vmax(traj.constraint_violation())
         rec["wall_time_s"] = traj.wall_time
+        rec.update(ground_record(traj))
         if rec["ee_max_m"] > spec.divergence_ee_error_m:
             rec.update(
                 status="diverged",
@@ -211,4 +231,4 @@ def run_one(spec_json: str, draw: int, reference_name: str, controller_name: str
     return rec
 
 
-__all__ = ["build_controller", "draw_conditions", "reference", "run_id", "run_one"]
+__all__ = ["build_controller", "draw_conditions", "ground_record", "reference", "run_id", "run_one"]
