@@ -49,6 +49,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from . import body_frame_kernels as kernels
 from .caster_basis import CasterGeometry
 
 
@@ -174,6 +175,11 @@ class BodyFrameDynamics:
         independent: Indices i of v's coordinates in q', shape (nv,).
         dependent: The other indices d, shape (n - nv,).
         casters: Each caster's :class:`~mm_dyn.caster_basis.CasterGeometry` (empty without).
+        input_rows: Rows of τ_b that the inputs act on (E), shape (nu,), for :meth:`forward`.
+
+    Attributes:
+        kernels: Whether :meth:`forward` (one compiled kernel, :mod:`mm_dyn.body_frame_kernels`)
+            applies: with casters where numba is available (:data:`mm_dyn._jit.KERNELS_AVAILABLE`).
     """
 
     def __init__(
@@ -183,6 +189,7 @@ class BodyFrameDynamics:
         independent: np.ndarray,
         dependent: np.ndarray,
         casters: tuple[CasterGeometry, ...] = (),
+        input_rows: np.ndarray | None = None,
     ) -> None:
         n = N0.shape[0]
         self.model = model
@@ -251,6 +258,34 @@ class BodyFrameDynamics:
             self._caster_A = slice(len(dependent) - k2, len(dependent))
             self._k2 = k2
             self._swivel_of_row = np.repeat(np.arange(0, k2, 2), 2)  # β'_c = ν[swivel_c] = (G ν_b)[2c]
+        self.kernels = False
+        if k2 and input_rows is not None:
+            a_rows = np.arange(len(dependent) - k2, len(dependent))
+            self._kdata, self._kidx, buf = kernels.caster_layout(
+                self.N0, W.reshape(k2, 3, -1), caster_rows, self._swivel2, a_rows, input_rows, len(dependent)
+            )
+            buf.A[:] = self.A  # the constant rows (the kernel writes the casters' base columns)
+            self._kbuf = buf
+            self.kernels = kernels.KERNELS_AVAILABLE
+
+    def forward(self, q: np.ndarray, mu: np.ndarray, tau: np.ndarray, neg_damping: np.ndarray) -> np.ndarray:
+        """μ' = ν'[independent] with casters, by one kernel and Pinocchio's KKT solve, shape (nv,).
+
+        The same as :meth:`velocity`, τ_b = E τ - D ν and :meth:`mu_acceleration` (to rounding);
+        ν stays in ``self._kbuf.nu`` until the next call.
+
+        Args:
+            q: Minimal coordinates, shape (n,).
+            mu: μ, v in the platform frame (v itself where v holds no base rates), shape (nv,).
+            tau: Inputs, shape (nu,) [N·m, N].
+            neg_damping: -D, the viscous coefficients negated, shape (n,).
+        """
+        buf = self._kbuf
+        kernels.caster_forward(q, mu, tau, neg_damping, self._kdata, self._kidx, buf.work)
+        model, data, qb = self.model, self.data, buf.qb
+        pin.crba(model, data, qb)
+        pin.nonLinearEffects(model, data, qb, buf.nu)
+        return pin.forwardDynamics(model, data, buf.tau_b, buf.A, buf.gamma)[self.independent]
 
     def body_configuration(self, q: np.ndarray, c: float, s: float) -> np.ndarray:
         """q_b = (x, y, cos phi, sin phi, q[3:]), shape (n + 1,) (a work buffer, overwritten per call)."""

@@ -4,7 +4,9 @@
 right-hand side go through here: ν = Ñ μ with μ = P(phi)ᵀ v, the KKT solve of
 :mod:`mm_dyn.body_frame` (bolted wheels and casters) or of :mod:`mm_dyn.body_frame_steered`
 (steered bases, rows A_b(β) in the platform frame), then v' = P μ' + P' μ. The reduced form
-of :mod:`mm_dyn.dynamics` is the reference (tested equal).
+of :mod:`mm_dyn.dynamics` is the reference (tested equal). With casters or steered wheels (and v
+without base rates) the NumPy work between Pinocchio's calls is one compiled kernel where numba is
+installed (:mod:`mm_dyn.body_frame_kernels`; the path object's ``kernels`` flag, set at load).
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ class BodyFrameMixin:
         if self._base_in_v or self._base_inputs:
             self._fast = False
             return
-        self._steered_body = SteeredBodyFrame(self._body, self.constraint.caster_basis)
+        self._steered_body = SteeredBodyFrame(self._body, self.constraint.caster_basis, self._E_rows)
         self._plain = False
 
     def _fd_full(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
@@ -39,13 +41,21 @@ class BodyFrameMixin:
         (:mod:`mm_dyn.body_frame`, or :mod:`mm_dyn.body_frame_steered` on a steered base, mu = v),
         then v' = P mu' + P' mu.
         """
-        phi = q[2]
-        c, s = math.cos(phi), math.sin(phi)
         if self._plain:  # v without base rates, no casters, no base inputs: _nudot inline (called per step)
+            phi = q[2]
+            c, s = math.cos(phi), math.sin(phi)
             body = self._body
             nu = body.N0.dot(v)
             tau_b = self._body_forces(nu, tau)
             return body.acceleration(q, c, s, nu, tau_b)[body.independent]
+        path = self._steered_body or self._body
+        if path.kernels and not (self._base_in_v or self._base_inputs):
+            # one compiled kernel and Pinocchio's KKT solve (mm_dyn.body_frame_kernels); None: the NumPy path decides
+            out = path.forward(q, v, tau, self._neg_damping)
+            if out is not None:
+                return out
+        phi = q[2]
+        c, s = math.cos(phi), math.sin(phi)
         mu, _, mudot = self._mudot(q, v, tau, c, s)
         return self._vdot_from_mudot(mu, mudot, c, s)
 
@@ -106,6 +116,15 @@ class BodyFrameMixin:
             return r.qdot, r.forward(tau)
         phi = q[2]
         c, s = math.cos(phi), math.sin(phi)
+        path = self._steered_body or self._body
+        if path.kernels and not (self._base_in_v or self._base_inputs):  # as in _fd_full
+            vdot = path.forward(q, v, tau, self._neg_damping)
+            if vdot is not None:
+                nu = path._kbuf.nu
+                qdot = nu.copy()
+                qdot[0] = c * nu[0] - s * nu[1]
+                qdot[1] = s * nu[0] + c * nu[1]
+                return qdot, vdot
         mu, nu, mudot = self._mudot(q, v, tau, c, s)
         qdot = nu.copy()
         qdot[0] = c * nu[0] - s * nu[1]

@@ -32,6 +32,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg.lapack import dgecon, dgesv
 
+from . import body_frame_kernels as kernels
 from .body_frame import BodyFrameDynamics
 from .steering import SteeredBasis
 
@@ -44,13 +45,21 @@ class SteeredBodyFrame:
     as Pinocchio takes it), and Ȧ_b = W t' with t' = (0, -β'_j sin β_j, ..., β'_j cos β_j, ...);
     the concurrency rows are written in scalars (:func:`_concurrency_terms`).
 
+    :meth:`forward` does the same in one compiled kernel (:mod:`mm_dyn.body_frame_kernels`)
+    and the three Pinocchio calls; it is used where :attr:`kernels` is set.
+
     Args:
         body: The :class:`~mm_dyn.body_frame.BodyFrameDynamics` of the robot (its body model,
             data and configuration buffer are shared).
         basis: The constraint's :class:`~mm_dyn.steering.SteeredBasis`.
+        input_rows: Rows of τ_b that the inputs act on (E), shape (nu,), for :meth:`forward`.
+
+    Attributes:
+        kernels: Whether :meth:`forward` applies (numba available, :data:`mm_dyn._jit.KERNELS_AVAILABLE`);
+            otherwise the caller takes :meth:`velocity` and :meth:`acceleration`.
     """
 
-    def __init__(self, body: BodyFrameDynamics, basis: SteeredBasis) -> None:
+    def __init__(self, body: BodyFrameDynamics, basis: SteeredBasis, input_rows: np.ndarray = ()) -> None:
         self.body = body
         self.basis = basis
         R0, Rc, Rs = basis.R0, basis.Rc, basis.Rs
@@ -85,6 +94,36 @@ class SteeredBodyFrame:
             bound = max(bound, math.prod(math.sqrt(1.0 + g[2] ** 2 + g[3] ** 2) for _, g in lines))
         self._a_max = bound
         self._rcond_flag = 10.0 * len(basis.dep) * 1e-12
+        self.kernels = kernels.KERNELS_AVAILABLE
+        self._kdata, self._kidx, self._kbuf = kernels.steered_layout(basis, basis.indep, input_rows)
+        self._out = body.independent
+
+    def forward(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, neg_damping: np.ndarray) -> np.ndarray | None:
+        """v' = ν'[independent] at (q, v) under the inputs τ, by one kernel and Pinocchio's KKT solve, shape (nv,).
+
+        The same as :meth:`velocity`, τ_b = E τ - D ν and :meth:`acceleration` (to rounding); ν
+        stays in ``self._kbuf.nu`` until the next call.
+
+        Args:
+            q: Minimal coordinates, shape (n,).
+            v: Reduced velocity, shape (nv,).
+            tau: Inputs, shape (nu,) [N·m, N].
+            neg_damping: -D, the viscous coefficients negated, shape (n,).
+
+        Returns:
+            v', or ``None`` where A_d(β) is ill-conditioned (1-norm condition above
+            :data:`~mm_dyn.body_frame_kernels.COND_HANDOVER`) or the arguments are not finite:
+            then the NumPy path decides (and raises the basis' SingularConfigurationError).
+        """
+        buf = self._kbuf
+        cond = kernels.steered_forward(q, v, tau, neg_damping, self._kdata, self._kidx, buf.work)
+        if not cond <= kernels.COND_HANDOVER:  # also NaN
+            return None
+        body = self.body
+        model, data, qb = body.model, body.data, buf.qb
+        pin.crba(model, data, qb)
+        pin.nonLinearEffects(model, data, qb, buf.nu)
+        return pin.forwardDynamics(model, data, buf.tau_b, buf.A, buf.gamma)[self._out]
 
     def velocity(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """ν = Ñ(β) v, shape (n,), a new array; writes A_b(β) and its drift Ȧ_b ν for :meth:`acceleration`.

@@ -210,6 +210,7 @@ class DynamicsMixin(BodyFrameMixin):
             cons.independent_indices,
             cons.dependent_indices,
             casters,
+            self._E_rows,
         )
         # the platform-frame derivatives (mm_dyn.derivatives) where Ñ is constant: no casters
         self._fast_derivatives = bool(getattr(cons, "platform_frame_constant", False)) and not casters
