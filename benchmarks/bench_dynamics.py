@@ -6,7 +6,7 @@ the same Pinocchio model, and plant-only RK4 steps per second; then
 ``forward_dynamics_derivatives`` (∂v'/∂q, ∂v'/∂v, ∂v'/∂τ of the constrained model)
 and ``linearize`` next to ``pin.computeABADerivatives`` of the unconstrained model.
 
-Run: ``python benchmarks/bench_dynamics.py [--repeat N]``
+Run: ``python benchmarks/bench_dynamics.py [--number N]``; ``--derivatives`` prints the derivatives table alone.
 """
 
 from __future__ import annotations
@@ -79,8 +79,12 @@ def paired_us(baseline, ours, number: int, repeat: int = 25) -> tuple[float, flo
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--number", type=int, default=5000, help="calls per timing")
+    parser.add_argument("--forward", action="store_true", help="forward_dynamics beside pin.aba only")
     args = parser.parse_args()
     rng = np.random.default_rng(0)
+    if args.forward:
+        forward_only(args.number, rng)
+        return
     header = (
         f"{'robot':<16}{'n':>4}{'nv':>4}{'pin.aba':>10}{'fwd_dyn':>10}{'ratio':>7}{'pin.crba':>10}"
         f"{'mass_M':>9}{'reduced':>10}{'RK4 steps/s':>13}"
@@ -124,6 +128,29 @@ def main() -> None:
     ground_forces_cost(args.number, rng)
 
 
+def forward_only(number: int, rng) -> None:
+    """The forward-dynamics columns of the first table: ``forward_dynamics`` beside ``pin.aba``, alternating."""
+    header = f"{'robot':<16}{'n':>4}{'nv':>4}{'pin.aba':>10}{'fwd_dyn':>10}{'ratio':>7}"
+    print("µs per call (best burst; mm-dyn and Pinocchio alternate), same Pinocchio model and state in each row")
+    print(header)
+    print("-" * len(header))
+    for name, robot in robots():
+        model, data = robot.model, robot.model.createData()
+        q = robot.random_configuration(rng)
+        v = rng.normal(size=robot.nv)
+        tau = rng.normal(size=robot.nu)
+        qp, qdot = robot.to_pinocchio(q), robot.qdot(q, v)
+        tau_full = np.zeros(robot.n)
+        tau_full[robot.input_indices] = tau
+        t_aba, t_fd = paired_us(
+            lambda m=model, d=data, a=qp, b=qdot, t=tau_full: pin.aba(m, d, a, b, t),
+            lambda r=robot, a=q, b=v, t=tau: r.forward_dynamics(a, b, t),
+            number,
+        )
+        print(f"{name:<16}{robot.n:>4}{robot.nv:>4}{t_aba:>10.2f}{t_fd:>10.2f}{t_fd / t_aba:>7.2f}")
+    print("\nratio = forward_dynamics / pin.aba on the unconstrained model (issue #26's target: <= 3)")
+
+
 _aba_derivatives = pin.computeABADerivatives
 
 
@@ -150,7 +177,10 @@ def derivatives(number: int, rng) -> None:
         )
         t_lin = per_call_us(lambda r=robot, a=q, b=v, t=tau: r.linearize(a, b, t), num)
         print(f"{name:<16}{robot.n:>4}{robot.nv:>4}{t_pin:>14.2f}{t_der:>15.2f}{t_der / t_pin:>7.2f}{t_lin:>11.2f}")
-    print("\nratio = forward_dynamics_derivatives / pin.computeABADerivatives (targets: planar_2dof <= 4, tiago <= 3)")
+    print(
+        "\nratio = forward_dynamics_derivatives / pin.computeABADerivatives (targets: planar_2dof <= 4, tiago <= 3; "
+        "caster_2dof, tiago_dual, car_2dof, swerve_2dof, pr2_base_2dof <= 4)"
+    )
 
 
 def ground_forces_cost(number: int, rng, names=("planar_2dof", "mecanum_5dof", "caster_2dof", "tiago")) -> None:
@@ -184,46 +214,27 @@ def ground_forces_cost(number: int, rng, names=("planar_2dof", "mecanum_5dof", "
     print("ratio = ground_forces / forward_dynamics (target: planar_2dof and tiago <= 2)")
 
 
-def stability_terms_mpc_cost(periods: int = 30) -> None:
-    """Median MPC solve time with and without the stability terms, the MPC experiment's Section 5.3 settings.
+def _mpc_pair(robot, costs, q0, periods: int):
+    """Median warm-started solve time [ms] of MPC without and with the stability terms, alternating call by call.
 
-    planar_2dof, horizon 1 s, 50 Euler nodes, one box-FDDP iteration per period (50 for the
-    first solve), μ = 1e-4; the end-effector goal 0.3 m ahead. Both controllers solve from the
-    same states (a closed-loop run of the plain one), alternating call by call.
+    ``costs(stab, running)`` returns a cost list. Both controllers solve from the same states (a
+    closed-loop run of the plain one at the MPC period); also the share of the stability terms'
+    node evaluations with an active inequality.
     """
     import time
 
     from mm_dyn.experiments.mpc import SETTINGS as MPC
-    from mm_dyn.optimal_control import (
-        FramePositionCost,
-        FrictionCost,
-        MinNormalForceCost,
-        MPCController,
-        TorqueRegularization,
-        VelocityRegularization,
-        ZMPMarginCost,
-    )
+    from mm_dyn.optimal_control import MPCController
+    from mm_dyn.optimal_control.ground_costs import GroundCosts
 
     s = MPC["5.3"]
-    robot = mm_dyn.load("planar_2dof")
-    q0, v0 = robot.neutral(), np.zeros(robot.nv)
-    goal = robot.end_effector_position(q0)[:2] + np.array([0.3, 0.0])
     h = s["horizon_s"] / s["nodes"]
 
     def make(stab: bool):
-        def running():
-            extra = [ZMPMarginCost(0.02), FrictionCost(), MinNormalForceCost(1.0)] if stab else []
-            return [
-                FramePositionCost(goal, s["ee_weight"], axes="xy"),
-                TorqueRegularization(s["torque_weight"]),
-                VelocityRegularization(s["velocity_weight"]),
-                *extra,
-            ]
-
         return MPCController(
             robot,
-            running,
-            lambda: [FramePositionCost(goal, s["ee_weight"], axes="xy")],
+            lambda: costs(stab, True),
+            lambda: costs(stab, False),
             horizon=s["horizon_s"],
             nodes=s["nodes"],
             iterations=MPC["mpc"]["iterations_per_period"],
@@ -232,23 +243,103 @@ def stability_terms_mpc_cost(periods: int = 30) -> None:
         )
 
     plain, stable = make(False), make(True)
-    traj = mm_dyn.simulate(robot, make(False), q0, v0, periods * h, dt=h)
+    traj = mm_dyn.simulate(robot, make(False), q0, np.zeros(robot.nv), periods * h, dt=h)
+    counts = [0, 0]
+    values = GroundCosts.values
+
+    def counted(self, q, v, u):  # the share of node evaluations where a stability inequality is active
+        out = values(self, q, v, u)
+        counts[0] += 1
+        counts[1] += any(w != 0.0 for w in out)
+        return out
+
     times: dict[bool, list[float]] = {False: [], True: []}
-    for k in range(len(traj.t)):
-        for stab, ctrl in ((False, plain), (True, stable)):
-            start = time.perf_counter()
-            ctrl(float(traj.t[k]), traj.q[k], traj.v[k])
-            times[stab].append(time.perf_counter() - start)
+    GroundCosts.values = counted
+    try:
+        for k in range(len(traj.t)):
+            for stab, ctrl in ((False, plain), (True, stable)):
+                start = time.perf_counter()
+                ctrl(float(traj.t[k]), traj.q[k], traj.v[k])
+                times[stab].append(time.perf_counter() - start)
+    finally:
+        GroundCosts.values = values
     med = {k: float(np.median(v[1:])) * 1e3 for k, v in times.items()}
-    print("\nMPC solve (Section 5.3 settings, planar_2dof), median of the warm-started periods, alternating")
-    print(f"without the stability terms {med[False]:8.2f} ms")
-    print(f"with ZMP, friction, min-load {med[True]:8.2f} ms   ratio {med[True] / med[False]:.2f} (target <= 1.30)")
+    return med[False], med[True], counts[1] / max(counts[0], 1)
+
+
+def stability_terms_mpc_cost(periods: int = 30) -> None:
+    """Median MPC solve time with and without the stability terms, the MPC experiment's Section 5.3 settings.
+
+    planar_2dof, horizon 1 s, 50 Euler nodes, one box-FDDP iteration per period (50 for the first
+    solve), μ = 1e-4, as in ``mm-dyn reproduce mpc``: its three Section 5.3 tasks (end-effector
+    path tracking; the platform task with its set-point cost), then a reach whose plain optimum
+    exceeds the friction limit (the goal 0.3 m ahead of the tool), where the terms bind and the
+    solver takes more line-search trials on a harder problem.
+    """
+    from mm_dyn.experiments import two_step as ts_exp
+    from mm_dyn.experiments.mpc import SETTINGS as MPC
+    from mm_dyn.experiments.mpc import _Table
+    from mm_dyn.optimal_control import (
+        FramePositionCost,
+        FrictionCost,
+        MinNormalForceCost,
+        TorqueRegularization,
+        VelocityRegularization,
+        ZMPMarginCost,
+    )
+
+    s = MPC["5.3"]
+    h = s["horizon_s"] / s["nodes"]
+
+    def with_terms(stab: bool, running: bool, c: list) -> list:
+        if running:
+            c += [TorqueRegularization(s["torque_weight"]), VelocityRegularization(s["velocity_weight"])]
+            if stab:
+                c += [ZMPMarginCost(0.02), FrictionCost(), MinNormalForceCost(1.0)]
+        return c
+
+    print("\nMPC solve (Section 5.3 settings, planar_2dof), median of the warm-started periods, alternating [ms]")
+    print(f"{'task':<22}{'without':>9}{'with':>9}{'ratio':>7}{'active':>8}")
+    robot = mm_dyn.load(ts_exp.SETTINGS["robot"])
+    geo = ts_exp.geometry(robot)
+    robot.add_frame("set_point", "platform", (float(geo.set_point[0]), float(geo.set_point[1]), 0.0))
+    t_max = periods * h + s["horizon_s"] + 1.0
+    for task in ts_exp.make_tasks(robot, geo):
+        ee = _Table(task.desired_ee, t_max, h)
+        ref = task.controller_kwargs.get("output_reference")
+        ps = None if ref is None else _Table(lambda t, ref=ref: ref.position(t)[:, :2], t_max, h)
+
+        def costs(stab, running, ee=ee, ps=ps):
+            c = [FramePositionCost(ee, s["ee_weight"], axes="xy")]
+            if ps is not None:
+                c.append(FramePositionCost(ps, s["set_point_weight"], frame="set_point", axes="xy"))
+            return with_terms(stab, running, c)
+
+        t0, t1, active = _mpc_pair(robot, costs, task.q0, periods)
+        print(f"{task.name:<22}{t0:>9.2f}{t1:>9.2f}{t1 / t0:>7.2f}{100 * active:>7.1f}%")
+    robot = mm_dyn.load("planar_2dof")
+    q0 = robot.neutral()
+    goal = robot.end_effector_position(q0)[:2] + np.array([0.3, 0.0])
+    t0, t1, active = _mpc_pair(
+        robot,
+        lambda stab, running: with_terms(stab, running, [FramePositionCost(goal, s["ee_weight"], axes="xy")]),
+        q0,
+        periods,
+    )
+    print(f"{'reach 0.3 m (binding)':<22}{t0:>9.2f}{t1:>9.2f}{t1 / t0:>7.2f}{100 * active:>7.1f}%")
+    print("ratio: with / without ZMP margin 2 cm, friction, min load 1 N (target <= 1.30); active: share of the")
+    print("terms' node evaluations with an active inequality (the line search's trial states included)")
 
 
 if __name__ == "__main__":
     import sys
 
-    if "--ground" in sys.argv:  # this section alone: python benchmarks/bench_dynamics.py --ground
+    if "--derivatives" in sys.argv:  # this table alone: python benchmarks/bench_dynamics.py --derivatives
+        sys.argv.remove("--derivatives")
+        parser = argparse.ArgumentParser()
+        parser.add_argument("--number", type=int, default=5000, help="calls per timing")
+        derivatives(parser.parse_args().number, np.random.default_rng(0))
+    elif "--ground" in sys.argv:  # this section alone: python benchmarks/bench_dynamics.py --ground
         sys.argv.remove("--ground")
         ground_forces_cost(5000, np.random.default_rng(0))
         stability_terms_mpc_cost()

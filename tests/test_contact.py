@@ -85,6 +85,31 @@ def test_contact_wrench_is_the_momentum_rate_minus_gravity(name):
         assert np.allclose(g.points[:, 2], g.zmp[2])
 
 
+@pytest.mark.parametrize("name", ["planar_2dof", "omni_3dof_real", "mecanum_5dof", "tiago"])
+def test_free_flyer_multipliers_equal_the_full_model_rnea(name, monkeypatch):
+    """The bolted-contact path (free-flyer KKT multipliers, compiled or NumPy) equals the full model's RNEA form."""
+    robot = robot_named(name)
+    gm = robot._ground()
+    assert gm._ff is not None
+    rng = np.random.default_rng(11)
+    for _ in range(3):
+        q, v, tau = random_state(robot, rng)
+        fast = robot.ground_forces(q, v, tau)
+        monkeypatch.setattr(gm, "_kernel", not gm._kernel)  # the other of the kernel and its NumPy code
+        other = robot.ground_forces(q, v, tau)
+        monkeypatch.setattr(gm, "_ff", None)  # the full model: v' from forward_dynamics, then RNEA and W r
+        ref = robot.ground_forces(q, v, tau)
+        monkeypatch.undo()
+        scale = max(1.0, np.abs(ref.wrench_and_zmp).max())
+        for g in (fast, other):
+            assert np.abs(g.wrench_and_zmp - ref.wrench_and_zmp).max() <= 1e-10 * scale
+            for attr in ("normal", "longitudinal", "lateral"):
+                assert np.abs(getattr(g, attr) - getattr(ref, attr)).max() <= 1e-10 * scale
+            finite = np.isfinite(ref.utilisation)
+            assert np.array_equal(np.isfinite(g.utilisation), finite)
+            assert np.allclose(g.utilisation[finite], ref.utilisation[finite], rtol=1e-9, atol=1e-12)
+
+
 def test_at_rest_the_lever_rule_and_the_com_projection():
     """Three contacts at rest: N_i = m g × the barycentric coordinates of the CoM's floor projection."""
     robot = make_robot("omni_3dof")

@@ -131,6 +131,64 @@ def test_the_terms_reuse_the_action_models_dynamics(monkeypatch):
     assert np.abs(data.Luu - h * acc.Luu).max() <= 1e-12 * np.abs(h * acc.Luu).max()
 
 
+@pytest.mark.parametrize("name", ["planar_2dof", "omni_3dof_real", "mecanum_5dof"])
+def test_one_solve_gives_the_nodes_dynamics_and_stability_costs(name, monkeypatch):
+    """The fused node (one free-flyer KKT solve for x' and every ground value, the terms valued together,
+    compiled or not) equals the node evaluated term by term on the planar dynamics and one RNEA per value."""
+    from mm_dyn.optimal_control.action import IntegratedReducedModel, ReducedDynamicsModel
+
+    robot = make_robot(name)
+    h = 0.02
+    for seed, margins in ((1, (0.02, 0.0, 1.0)), (2, (0.5, 0.5, 80.0))):  # inactive, then active terms
+        costs = [
+            FramePositionCost(robot.end_effector_position(robot.neutral())[:2], 10.0, axes="xy"),
+            ZMPMarginCost(margins[0], 10.0),
+            FrictionCost(1.0, margin=margins[1]),
+            MinNormalForceCost(margins[2], 1.0),
+        ]
+        model = IntegratedReducedModel(ReducedDynamicsModel(robot, costs), h, "euler")
+        assert model.differential._reusable
+        if seed == 1:  # at rest, held there: every inequality holds
+            q, v = robot.neutral(), np.zeros(robot.nv)
+            u = robot.inverse_dynamics(q, v, np.zeros(robot.nv))
+        else:
+            q, v, u = _state(robot, seed)
+        x = np.concatenate([q, v])
+        stability = [c.value(q, v, u) for c in costs[1:]]  # each term on its own
+        assert (max(stability) > 0.0) == (seed == 2)
+        out = []
+        for fused, kernel in ((True, True), (True, False), (False, True)):
+            monkeypatch.setattr(model.differential, "_reusable", fused)
+            monkeypatch.setattr(
+                model.differential._ground_costs, "kernel", kernel and model.differential._ground_costs.kernel
+            )
+            costs[1].terms._key = costs[1].terms._offered = None  # no values kept from another evaluation
+            data = model.createData()
+            model.calc(data, x, u)
+            model.calcDiff(data, x, u)
+            out.append(
+                {
+                    k: np.array(getattr(data, k), dtype=float)
+                    for k in ("xnext", "cost", "Lx", "Lu", "Lxx", "Luu", "Fx", "Fu")
+                }
+            )
+            monkeypatch.undo()
+        ref = out[-1]
+        for got in out[:-1]:
+            for k, r in ref.items():
+                assert np.abs(got[k] - r).max() <= 1e-9 * max(1.0, np.abs(r).max()), (name, seed, k)
+
+
+def test_an_input_offset_is_refused_with_the_stability_terms():
+    robot = make_robot("planar_2dof")
+    opt = TrajectoryOptimizer(robot, [ZMPMarginCost(0.02), TorqueRegularization(1e-3)], [], horizon=0.2, nodes=4)
+    with pytest.raises(InvalidArgumentError, match="external force"):
+        opt.set_input_offset(np.ones(robot.nu))
+    TrajectoryOptimizer(robot, [TorqueRegularization(1e-3)], [], horizon=0.2, nodes=4).set_input_offset(
+        np.ones(robot.nu)
+    )
+
+
 def test_bad_input_and_casters():
     for bad in (-0.1, float("nan")):
         with pytest.raises(InvalidArgumentError, match="margin"):

@@ -9,7 +9,7 @@ Use them through :meth:`mm_dyn.MobileManipulator.ground_forces`.
 """
 
 from .contacts import Contact, list_contacts
-from .forces import GroundForces
+from .ground_forces import GroundForces
 from .mixin import DEFAULT_FRICTION_COEFFICIENT, GroundContactMixin
 from .stability import convex_hull, force_angles, signed_margin
 

@@ -38,161 +38,30 @@ With three non-collinear contacts this is determinate; with more, N is its minim
 solution, N_i = c_0 + c_1 x_i + c_2 y_i (a rigid platform on equally stiff contacts).
 The zero-moment point is p_zmp = P + (-M_P,y, M_P,x, 0) / F_z; a distribution with every
 N_i ≥ 0 exists iff it lies in the support polygon (see :mod:`mm_dyn.contact.stability`).
+
+Where every contact is bolted to the platform (no casters, no steering) and the inputs are
+given, one KKT solve gives it all: on the free-flyer body model the flat motion is three more
+constraints, whose multipliers are (F_z, M_x, M_y) (:mod:`mm_dyn.contact.free_flyer`), and
+with the wheel rows' multipliers every result above is one constant matrix Z times λ (the
+per-contact split W r included), then the world frame and the ZMP (in one compiled call where
+numba is installed, :mod:`mm_dyn.contact.kernels`). Equal to the RNEA form to rounding (tested).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
-from functools import cached_property
 
 import numpy as np
 import pinocchio as pin
 
 from ..exceptions import PlatformError
 from .contacts import PLATFORM_JOINT, Contact, traction_directions
-from .stability import convex_hull, force_angles, signed_margin
+from .free_flyer import free_flyer_body_model, planar_columns
+from .ground_forces import GroundForces
+from .kernels import KERNELS_AVAILABLE, ground_from_multipliers
+from .stability import convex_hull
 
 _SKEW_Z = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
-
-
-@dataclass(frozen=True)
-class GroundForces:
-    """The floor's forces on each contact at one state, and the robot's stability there.
-
-    Contacts are in the order of :attr:`names` (wheels, casters, support points), m of them;
-    every vector is in the world frame [m, N]. The forces, the ZMP and the utilisation are
-    computed with the call; the geometric measures (polygon, margins, force-angle measure) on
-    first access.
-
-    Attributes:
-        names: Contact names (wheel joints, support points).
-        kinds: ``"conventional"``, ``"omni"``, ``"swedish"``, ``"caster"``, ``"steered"`` or ``"support"``.
-        normal: Normal forces N_i, shape (m,) [N] (the minimum-norm distribution; negative: lifted).
-        longitudinal: Tangential force along the wheel's rolling direction t = ẑ × a, shape (m,) [N].
-        lateral: Tangential force along the wheel's axle a, shape (m,) [N] (zero at support points).
-        friction_coefficient: μ_i, shape (m,) [-].
-        utilisation: |f_t,i| / (μ_i N_i), shape (m,) [-] (inf where N_i ≤ 0 and the contact carries
-            traction; 0 at support points).
-        force: Total contact force Σ (f_t,i + N_i ẑ), shape (3,) [N].
-        moment: Total contact moment about the world origin, shape (3,) [N·m].
-        zmp: Zero-moment point on the floor, shape (3,) [m].
-    """
-
-    names: tuple[str, ...]
-    kinds: tuple[str, ...]
-    normal: np.ndarray
-    longitudinal: np.ndarray
-    lateral: np.ndarray
-    friction_coefficient: np.ndarray
-    utilisation: np.ndarray
-    force: np.ndarray
-    moment: np.ndarray
-    zmp: np.ndarray
-    _state: tuple = field(repr=False, compare=False)
-
-    @property
-    def lifted(self) -> np.ndarray:
-        """N_i < 0: the contact would have to pull on the floor (it lifts), shape (m,) of bool."""
-        return self.normal < 0.0
-
-    @property
-    def max_utilisation(self) -> float:
-        """The largest friction utilisation over the contacts [-] (> 1: a wheel slips)."""
-        return float(self.utilisation.max())
-
-    @property
-    def min_normal(self) -> float:
-        """The smallest normal force [N] (< 0: a contact lifts)."""
-        return float(self.normal.min())
-
-    @cached_property
-    def _geometry(self):
-        gm, q, x, y, c, s = self._state
-        return gm.geometry(q, x, y, c, s)
-
-    @property
-    def points(self) -> np.ndarray:
-        """Contact points on the floor, shape (m, 3) [m]."""
-        return self._geometry[0]
-
-    @property
-    def tangential(self) -> np.ndarray:
-        """Tangential forces f_t,i = longitudinal t_i + lateral a_i, shape (m, 3) [N] (zero z)."""
-        t = self._geometry[1]
-        return self.longitudinal[:, None] * t + self.lateral[:, None] * np.column_stack([t[:, 1], -t[:, 0], t[:, 2]])
-
-    @property
-    def polygon_contacts(self) -> np.ndarray:
-        """Indices of the support polygon's vertices in the contacts, counter-clockwise from above, shape (k,)."""
-        return self._geometry[2]
-
-    @property
-    def polygon(self) -> np.ndarray:
-        """Support polygon: the convex hull of the contact points, counter-clockwise from above, shape (k, 3) [m]."""
-        return self.points[self.polygon_contacts]
-
-    @cached_property
-    def com(self) -> np.ndarray:
-        """Centre of mass, shape (3,) [m]."""
-        gm, q = self._state[:2]
-        return gm.com(q)
-
-    @cached_property
-    def _margin(self) -> tuple[float, int]:
-        return signed_margin(self.zmp[:2], self.polygon[:, :2])
-
-    @property
-    def tip_over_margin(self) -> float:
-        """Signed distance from the ZMP to the support polygon's boundary [m]; negative outside (tipping)."""
-        return self._margin[0]
-
-    @property
-    def margin_edge(self) -> tuple[int, int]:
-        """Contact indices (i, j) of the polygon edge nearest to the ZMP."""
-        h, e = self.polygon_contacts, self._margin[1]
-        return int(h[e]), int(h[(e + 1) % len(h)])
-
-    @property
-    def supported(self) -> bool:
-        """Whether a distribution with every N_i ≥ 0 exists: F_z > 0 and the ZMP in the polygon."""
-        return bool(self.force[2] > 0.0 and self.tip_over_margin >= 0.0)
-
-    @cached_property
-    def _force_angles(self) -> tuple[np.ndarray, np.ndarray]:
-        com, f, m = self.com, self.force, self.moment
-        cx, cy, cz = com.tolist()
-        fx, fy, fz = f.tolist()
-        moment_com = m - np.array([cy * fz - cz * fy, cz * fx - cx * fz, cx * fy - cy * fx])
-        return force_angles(self.polygon, com, -f, -moment_com)
-
-    @property
-    def force_angle_measure(self) -> float:
-        """β = min_i θ_i ‖d_i‖ ‖f_r‖ [N·m] (Papadopoulos & Rey, 1996); negative: the robot tips."""
-        return float(self._force_angles[1].min())
-
-    @property
-    def force_angle(self) -> float:
-        """θ [rad] about the critical tipping axis (negative: tipping)."""
-        theta, beta = self._force_angles
-        return float(theta[int(np.argmin(beta))])
-
-    @property
-    def critical_axis(self) -> tuple[int, int]:
-        """Contact indices (i, j) of the critical tipping axis (the force-angle measure's minimum)."""
-        h = self.polygon_contacts
-        i = int(np.argmin(self._force_angles[1]))
-        return int(h[i]), int(h[(i + 1) % len(h)])
-
-    def __getitem__(self, name: str) -> dict[str, float]:
-        """One contact's normal, longitudinal, lateral forces [N] and utilisation by name."""
-        i = self.names.index(name)
-        return {
-            "normal": float(self.normal[i]),
-            "longitudinal": float(self.longitudinal[i]),
-            "lateral": float(self.lateral[i]),
-            "utilisation": float(self.utilisation[i]),
-        }
 
 
 class GroundModel:
@@ -215,7 +84,7 @@ class GroundModel:
         self.names = tuple(c.name for c in contacts)
         self.kinds = tuple(c.kind for c in contacts)
         self.floor = floor
-        self.mu = mu
+        self._mu = mu
         model = robot.model
         self.model = model
         self.data = model.createData()
@@ -260,6 +129,11 @@ class GroundModel:
             self._points_b = points
             self._dirs_b = dirs
             self._Gp = np.linalg.pinv(G)
+            # (F_z, M_x + h F_y, M_y - h F_x) = H (F, M): the wrench about the floor point below the platform origin
+            H = np.zeros((3, 6))
+            H[0, 2] = H[1, 3] = H[2, 4] = 1.0
+            H[1, 1], H[2, 0] = self.floor, -self.floor
+            self._GpH = self._Gp @ H
             hull = convex_hull(points[:, :2])
             self._hull = hull
         # per-contact sums of the rows: tangential = T (λ d), longitudinal = L λ, lateral = A λ
@@ -284,10 +158,61 @@ class GroundModel:
         if self.fixed:
             self._W = np.vstack([self._L, self._A]) @ self._Lam
             self._t_b = np.array([self._rolling(ct, dirs[self.slices[i]]) for i, ct in enumerate(contacts)])
-        # the full model's fast path (mm_dyn.body_frame) where every contact is bolted to the platform
+        # the full model's fast path (mm_dyn.body_frame) where every contact is bolted to the platform: the
+        # KKT solve on the free-flyer body model (mm_dyn.contact.free_flyer), whose multipliers give every force
         self._body = getattr(robot, "_body", None) if self.fixed and getattr(robot, "_fast", False) else None
+        self._ff = None
         if self._body is not None:
-            self._bdata = self._body.model.createData()
+            self._setup_free_flyer(self._body)
+
+    @property
+    def mu(self) -> np.ndarray:
+        """Friction coefficient μ_i per contact, shape (m,) [-]."""
+        return self._mu
+
+    @mu.setter
+    def mu(self, value: np.ndarray) -> None:
+        self._mu = value
+        if self._ff is not None:  # the μ N rows of Z; a new array, as a copy.copy of the model shares Z
+            m = self.m
+            Z = self._Z.copy()
+            Z[3 * m : 4 * m] = value[:, None] * Z[2 * m : 3 * m]
+            self._Z = Z
+
+    def _setup_free_flyer(self, body) -> None:
+        """The free-flyer KKT of :meth:`compute`: rows A_ff = [A_b on ν's columns; e_vz; e_ωx; e_ωy], Z.
+
+        The generalised constraint force A_ffᵀ λ is the residual r = ID - τ_b; its base rows are the contact
+        wrench (F, M) in the platform axes about the platform origin, and its planar rows the r whose
+        per-contact split is W r: so [longitudinal; lateral] = W A_ff[:, cols]ᵀ λ, the wrench
+        A_ff[:, :6]ᵀ λ and the normal forces G⁺ H of that wrench, all in one product Z λ.
+        """
+        n = self.n
+        ff = free_flyer_body_model(self.robot)
+        cols = planar_columns(n)
+        k = body.A.shape[0]
+        A = np.zeros((k + 3, n + 3))
+        A[:k, cols] = body.A
+        A[k, 2] = A[k + 1, 3] = A[k + 2, 4] = 1.0  # v_z = ω_x = ω_y = 0 (base frame)
+        wrench = A[:, :6].T
+        normal = self._GpH @ wrench
+        self._Z = np.ascontiguousarray(np.vstack([self._W @ A[:, cols].T, normal, self._mu[:, None] * normal, wrench]))
+        self._ff, self._ff_data, self._ff_cols = ff, ff.createData(), cols
+        self._ff_A = np.asfortranarray(A)  # Pinocchio takes Eigen's column-major layout without a copy
+        self._ff_gamma = np.zeros(k + 3)  # fixed wheels: no drift; the flat-motion rows: none either
+        self._ff_q = pin.neutral(ff)  # the base at the identity pose: results in the platform frame
+        self._ff_nu = np.zeros(n + 3)
+        self._ff_tau = np.zeros(n + 3)
+        # v without base rates and no base inputs (robot._plain): ν_ff = Ñ_ff v, τ_ff = E_ff τ without friction
+        self._ff_plain = bool(getattr(self.robot, "_plain", False))
+        self._ff_N0 = np.zeros((n + 3, body.N0.shape[1]))
+        self._ff_N0[cols] = body.N0
+        self._ff_E = cols[self.robot.input_indices]
+        if np.array_equal(self._ff_E, np.arange(self._ff_E[0], self._ff_E[-1] + 1)):
+            self._ff_E = slice(int(self._ff_E[0]), int(self._ff_E[-1]) + 1)  # a slice: cheaper to write
+        self._ff_tau_E = np.zeros(n + 3)
+        #: Whether :meth:`compute` takes the compiled kernel after the KKT solve (else the NumPy code).
+        self._kernel = KERNELS_AVAILABLE
 
     # -- rows, points and directions at one configuration --------------------------------------
     def _rows_at(self, q_pin: np.ndarray):
@@ -361,32 +286,64 @@ class GroundModel:
             return math.sin(g) * u + math.cos(g) * np.array([-u[1], u[0], 0.0])
         return np.zeros(3)
 
+    def free_flyer_solve(self, q, v, tau, c: float, s: float):
+        """(ν_ff, data) of the KKT solve on the free-flyer body model at (q, v, τ) (bolted contacts only).
+
+        ``data.ddq`` holds ν'_ff (its planar columns :attr:`_ff_cols` are the body model's ν') and
+        ``data.lambda_c`` the multipliers, on which :attr:`_Z` gives every ground force.
+        """
+        robot = self.robot
+        ff, fdata = self._ff, self._ff_data
+        q_ff = self._ff_q
+        q_ff[7:] = q[3:]
+        if self._ff_plain and not robot._has_friction:  # ν = Ñ v, τ_b = E τ: inline (called per sample)
+            nu_ff = self._ff_N0.dot(v)
+            tau_ff = self._ff_tau_E  # zero but on the input rows
+            tau_ff[self._ff_E] = tau
+        else:
+            _, nu, tau_b = robot._body_inputs(q, v, tau, c, s)
+            nu_ff, tau_ff = self._ff_nu, self._ff_tau
+            nu_ff[self._ff_cols] = nu
+            tau_ff[self._ff_cols] = tau_b
+        pin.crba(ff, fdata, q_ff)  # with the bias forces: cheaper than forwardDynamics' computeAllTerms
+        pin.nonLinearEffects(ff, fdata, q_ff, nu_ff)
+        pin.forwardDynamics(ff, fdata, tau_ff, self._ff_A, self._ff_gamma)
+        return nu_ff, fdata
+
     def compute(self, q, v, tau, vdot=None) -> GroundForces:  # noqa: PLR0915 (one state, inline)
         """The ground forces at (q, v) under inputs τ (and their accelerations v', if known), checked arrays."""
         robot, model, data = self.robot, self.model, self.data
         x, y, phi = q[:3].tolist()
         c, s = math.cos(phi), math.sin(phi)
         h = self.floor
-        if vdot is None and self._body is not None:
-            # the fast path's platform-frame velocities ν, accelerations ν' and body model (mm_dyn.body_frame):
-            # its RNEA gives Pᵀ r (base rows in the platform frame) and the wrench in the platform frame
-            _, nu, nudot = robot._nudot(q, v, tau, c, s)
-            body = self._body
-            rb = pin.rnea(body.model, self._bdata, body.body_configuration(q, c, s), nu, nudot)
-            if robot._has_friction:
-                rb = rb + robot.damping * nu  # D is zero on the base rows, where ν and q' differ
-            rb[self._E_slice] -= tau
-            fx, fy, fz, mx, my, mz = self._bdata.f[1].vector.tolist()  # platform axes, about (x, y, 0)
+        if vdot is None and self._ff is not None:
+            # one KKT solve on the free-flyer body model (mm_dyn.contact.free_flyer): the multipliers of the
+            # wheel rows and of the flat-motion rows are the floor's wrench; every force is Z λ (module doc)
+            fdata = self.free_flyer_solve(q, v, tau, c, s)[1]
+            m = self.m
+            if self._kernel:  # the lines below in one compiled call (mm_dyn.contact.kernels)
+                o, util, w, finite = ground_from_multipliers(self._Z, fdata.lambda_c, x, y, c, s, h, m)
+                if not finite:  # NaN or inf in an argument reach F_z or the ZMP: name it
+                    robot._check_q(q), robot._check_v(v), robot._check_tau(tau)
+                return self._result(o[2 * m : 3 * m], o[:m], o[m : 2 * m], util, w, (self, q, x, y, c, s))
+            o = self._Z.dot(fdata.lambda_c)  # (longitudinal, lateral, normal, μ N, F, M): see _setup_free_flyer
+            fx, fy, fz, mx, my, mz = o[4 * m :].tolist()  # (F, M) in the platform axes, about (x, y, 0)
             mpx, mpy = mx + h * fy, my - h * fx  # about the floor point below the platform origin
-            long_lat = self._W.dot(rb)
-            normal = self._Gp.dot((fz, mpx, mpy))
             zx, zy = -mpy / fz, mpx / fz
-            zmp = (x + c * zx - s * zy, y + s * zx + c * zy, h)
+            zx, zy = x + c * zx - s * zy, y + s * zx + c * zy
+            if not math.isfinite(fz + zx + zy):  # NaN or inf in an argument reach F_z or the ZMP: name it
+                robot._check_q(q), robot._check_v(v), robot._check_tau(tau)
+            longitudinal, lateral, normal = o[:m], o[m : 2 * m], o[2 * m : 3 * m]
+            util = np.hypot(longitudinal, lateral)
+            if min(normal.tolist()) > 0.0:
+                util /= o[3 * m : 4 * m]
+            else:
+                util = self._utilisation(util, normal)
+            # force, moment (about the world origin: + (x, y, 0) × F) and ZMP in the world, one array
             fx, fy = c * fx - s * fy, s * fx + c * fy
             mx, my = c * mx - s * my, s * mx + c * my
-            # about the world origin: + (x, y, 0) × F
-            mx, my, mz = mx + y * fz, my - x * fz, mz + x * fy - y * fx
-            qp = None
+            w = np.array((fx, fy, fz, mx + y * fz, my - x * fz, mz + x * fy - y * fx, zx, zy, h))
+            return self._result(normal, longitudinal, lateral, util, w, (self, q, x, y, c, s))
         else:
             if vdot is None:
                 vdot = robot.forward_dynamics(q, v, tau)
@@ -426,8 +383,18 @@ class GroundModel:
         if min(normal.tolist()) > 0.0:
             util = t_norm / (self.mu * normal)
         else:
-            with np.errstate(divide="ignore", invalid="ignore"):
-                util = np.where(t_norm > 0.0, t_norm / (self.mu * np.maximum(normal, 0.0)), 0.0)
+            util = self._utilisation(t_norm, normal)
+        if not math.isfinite(fz + zmp[0] + zmp[1]):  # NaN or inf in an argument reach F_z or the ZMP: name it
+            robot._check_q(q), robot._check_v(v), robot._check_tau(tau)
+        w = np.array((fx, fy, fz, mx, my, mz, *zmp))
+        return self._result(normal, longitudinal, lateral, util, w, (self, q, x, y, c, s))
+
+    def _utilisation(self, t_norm: np.ndarray, normal: np.ndarray) -> np.ndarray:
+        """|f_t| / (μ N) where some N ≤ 0: inf where such a contact carries traction, 0 where it carries none."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(t_norm > 0.0, t_norm / (self.mu * np.maximum(normal, 0.0)), 0.0)
+
+    def _result(self, normal, longitudinal, lateral, util, wrench_and_zmp, state) -> GroundForces:
         # the frozen dataclass's fields set at once (its __init__ sets them one by one through
         # object.__setattr__, a third of this call's cost on planar_2dof)
         out = object.__new__(GroundForces)
@@ -439,9 +406,7 @@ class GroundModel:
             lateral=lateral,
             friction_coefficient=self.mu,
             utilisation=util,
-            force=np.array([fx, fy, fz]),
-            moment=np.array([mx, my, mz]),
-            zmp=np.array(zmp),
-            _state=(self, q, x, y, c, s),
+            wrench_and_zmp=wrench_and_zmp,
+            _state=state,
         )
         return out

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import copy
-import math
 from collections.abc import Mapping, Sequence
 
 import numpy as np
@@ -11,7 +10,8 @@ import numpy as np
 from ..exceptions import InvalidArgumentError
 from .contacts import Contact, floor_height, support_contacts, wheel_contacts
 from .detection import detect_support_points
-from .forces import GroundForces, GroundModel
+from .forces import GroundModel
+from .ground_forces import GroundForces
 
 #: Default Coulomb friction coefficient of every wheel [-]: rubber on a dry indoor floor
 #: (0.6-0.8 is typical; the low end, to err on the safe side).
@@ -186,8 +186,4 @@ class GroundContactMixin:
             mu = self._contact_mu(friction_coefficient, gm.contacts)
             gm = copy.copy(gm)
             gm.mu = mu
-        out = gm.compute(q, v, tau, vdot)
-        if not math.isfinite(out.force[2] + out.normal[0]):  # every acceleration reaches F_z
-            # NaN or inf in the arguments reach the result: name the argument
-            self._check_q(q), self._check_v(v), self._check_tau(tau)
-        return out
+        return gm.compute(q, v, tau, vdot)  # which names an argument whose NaN or inf reach the result

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .forces import GroundForces
+from .ground_forces import GroundForces
 
 
 @dataclass(frozen=True)

@@ -29,6 +29,7 @@ from ..exceptions import InvalidArgumentError, SingularConfigurationError
 from ..general_derivatives import forward_derivatives as _forward_general
 from ._crocoddyl import require_crocoddyl
 from .costs import CostEvaluation, CostTerm, effort_limits
+from .ground_costs import GroundCosts
 
 crocoddyl = require_crocoddyl()
 
@@ -76,9 +77,8 @@ class ReducedDynamicsModel(crocoddyl.DifferentialActionModelAbstract):
         crocoddyl.DifferentialActionModelAbstract.__init__(self, reduced_state(robot), robot.nu, 1)
         self.robot = robot
         self.variant = robot._check_variant(model)
-        #: τ_b ∈ R^{nu} added to the controls in the dynamics, v' = f(q, v, τ + τ_b) (a known
-        #: disturbance: an external force's input-space equivalent); costs and bounds see τ alone.
-        self.input_offset = None
+        self._input_offset = None
+        self._reusable = False  # set with the costs below and by the input_offset setter
         # F(q) of more than the heading (casters): the general chain rule of mm_dyn.general_derivatives
         self._general = robot._general_basis()
         if not self._general:
@@ -90,6 +90,14 @@ class ReducedDynamicsModel(crocoddyl.DifferentialActionModelAbstract):
             c.bind(robot)
         # the node's dynamics are the ground terms' (full model, no input offset): they may reuse them
         self._offers = any(hasattr(c, "offer_dynamics") for c in self.costs)
+        self._reusable = self._offers and self.variant == "full"
+        #: The stability terms' shared :class:`~mm_dyn.optimal_control.stability.GroundTerms`, whose one KKT
+        #: solve gives a node's v' and its ground values together (full model, no input offset), or None.
+        self._ground_terms = next((c.terms for c in self.costs if hasattr(c, "offer_dynamics")), None)
+        #: The stability terms valued together (:mod:`mm_dyn.optimal_control.ground_costs`), the other terms apart.
+        ground = [c for c in self.costs if hasattr(c, "offer_dynamics")]
+        self._ground_costs = GroundCosts(ground) if ground else None
+        self._other_costs = [c for c in self.costs if not hasattr(c, "offer_dynamics")]
         if torque_bounds:
             lim = effort_limits(robot)
             self.u_lb = -lim
@@ -132,12 +140,30 @@ class ReducedDynamicsModel(crocoddyl.DifferentialActionModelAbstract):
         data.Lu, data.Luu, data.Lxu = Lu, Luu, Lxu
 
     @property
-    def _reusable(self) -> bool:
-        return self._offers and self.variant == "full" and self.input_offset is None
+    def input_offset(self) -> np.ndarray | None:
+        """τ_b ∈ R^{nu} added to the controls in the dynamics, v' = f(q, v, τ + τ_b), or None.
+
+        A known disturbance (an external force's input-space equivalent); costs and bounds see τ alone.
+        """
+        return self._input_offset
+
+    @input_offset.setter
+    def input_offset(self, value: np.ndarray | None) -> None:
+        if value is not None and self._offers:
+            raise InvalidArgumentError(
+                "input_offset",
+                value,
+                "None with the stability terms (ZMPMarginCost, FrictionCost, MinNormalForceCost): an input offset "
+                "stands for an external force, which the ground forces (mm_dyn.contact) do not take; leave the "
+                "terms out of this problem, or check the run's ground forces afterwards",
+            )
+        self._input_offset = value
+        # whether the node's v' (and derivatives) are the stability terms' too (full model, no offset)
+        self._reusable = self._offers and self.variant == "full" and value is None
 
     def _u_dyn(self, u) -> np.ndarray:
         u = np.asarray(u, dtype=float)
-        return u if self.input_offset is None else u + self.input_offset
+        return u if self._input_offset is None else u + self._input_offset
 
     def createData(self):
         return crocoddyl.DifferentialActionDataAbstract(self)
@@ -223,10 +249,13 @@ class IntegratedReducedModel(crocoddyl.ActionModelAbstract):
             return
         u = np.asarray(u, dtype=float)
         h = self.dt
+        diff = self.differential
+        ground = diff._reusable
         try:
-            k1 = self._f(x, u)
-            if self.differential._reusable:  # v'(x, u): the stability terms' too
-                _offer_dynamics(self.differential.costs, q, v, u, vdot=k1[r.n :])
+            if ground:  # v'(x, u) and the stability terms' values in one solve
+                k1 = diff._ground_terms.dynamics(q, v, u)  # a work buffer: read at once
+            else:
+                k1 = self._f(x, u)
             if self.integrator == "euler":
                 data.xnext = x + h * k1
             else:
@@ -240,20 +269,37 @@ class IntegratedReducedModel(crocoddyl.ActionModelAbstract):
             data.xnext = np.full(x.shape, np.nan)
             data.cost = math.nan
             return
-        data.cost = h * _costs_value(self.differential.costs, q, v, u)
+        if ground:  # the stability terms at once, from the values of the dynamics' solve
+            cost = _costs_value(diff._other_costs, q, v, u) + sum(diff._ground_costs.values(q, v, u))
+            diff._ground_costs.keep(q, v, u)
+            diff._ground_terms.release()
+        else:
+            cost = _costs_value(diff.costs, q, v, u)
+        data.cost = h * cost
 
     def calcDiff(self, data, x, u=None):
         r = self.robot
         q, v = x[: r.n], x[r.n :]
         nx, nu = self.state.ndx, self.nu
         terminal = u is None or self.dt == 0.0
+        diff = self.differential
+        costs = diff.costs
+        ground = not terminal and diff._reusable
         if not terminal:
             u = np.asarray(u, dtype=float)
             self._last_derivatives = None
             k1, A1, B1 = self._f_jac(x, u)  # first: its v' derivatives are the stability terms' too
-            if self.differential._reusable and self._last_derivatives is not None:
-                _offer_dynamics(self.differential.costs, q, v, u, derivatives=self._last_derivatives)
-        _, Lx, Lu, Lxx, Luu, Lxu = _costs_derivatives(self.differential.costs, nx, nu, q, v, u)
+            if ground:
+                # one offer for the stability terms that share it, their values held for this node; the
+                # terms whose inequalities all hold add nothing: only the others accumulate
+                diff._ground_costs.hold(q, v, u, derivatives=self._last_derivatives)
+                values = diff._ground_costs.values(q, v, u)
+                costs = diff._other_costs
+                if any(values):  # (a NaN counts)
+                    costs = costs + [c for c, w in zip(diff._ground_costs.terms, values, strict=True) if w != 0.0]
+        _, Lx, Lu, Lxx, Luu, Lxu = _costs_derivatives(costs, nx, nu, q, v, u)
+        if ground:
+            diff._ground_terms.release()
         if terminal:
             data.Lx, data.Lxx = Lx, Lxx
             data.Fx = np.eye(nx)

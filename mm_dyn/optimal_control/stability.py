@@ -18,11 +18,14 @@ the wrench the floor must supply, in the platform frame). Pinocchio's RNEA deriv
 ∂v'/∂(q, v, τ) (:meth:`~mm_dyn.MobileManipulator.forward_dynamics_derivatives`) gives the rest.
 Contacts must be bolted to the platform (no casters yet).
 
-Cost. In an action model (full model, no input offset) the node's v' and ∂v'/∂(q, v, τ) are
-the terms' too: the model hands them over (:meth:`GroundTerms.offer`) instead of the terms
-recomputing them; a cost's value (the line search) takes v' and one RNEA of the free-flyer
-copy, and the derivatives (one ``computeRNEADerivatives``) are computed only at a node where
-some inequality is active, whose rows alone enter ℓ_x, ℓ_u and the Gauss-Newton Hessians.
+Cost. In an integrated action model (full model, no input offset) a node's calc is one KKT
+solve on the free-flyer body model (:meth:`GroundTerms.dynamics`): its accelerations are the
+node's x' and its multipliers every ground value (:mod:`mm_dyn.contact.free_flyer`), and the
+model's stability terms are valued together from them (:mod:`mm_dyn.optimal_control.ground_costs`).
+In calcDiff the model hands its v' derivatives over (:meth:`GroundTerms.hold`); the terms'
+derivatives (one ``computeRNEADerivatives``) are computed only at a node where some inequality
+is active, whose rows alone enter ℓ_x, ℓ_u and the Gauss-Newton Hessians. An input offset (an
+external force's input-space equivalent) is refused: the ground forces do not take external forces.
 """
 
 from __future__ import annotations
@@ -32,17 +35,9 @@ import math
 import numpy as np
 import pinocchio as pin
 
-from ..body_frame import tree_on_base
+from ..contact.free_flyer import free_flyer_body_model
 from ..exceptions import InvalidArgumentError, PlatformError
 from .costs import CostTerm
-
-
-def free_flyer_body_model(robot) -> pin.Model:
-    """The robot's tree on a free-flyer base, continuous joints as 1-DOF revolute joints (nv = n + 3)."""
-    model = robot.model
-    out = tree_on_base(model, pin.JointModelFreeFlyer(), "_free_flyer", "platform_free_flyer")
-    out.armature = np.concatenate([np.zeros(3), np.asarray(model.armature, dtype=float)])
-    return out
 
 
 class GroundTerms:
@@ -78,6 +73,7 @@ class GroundTerms:
         self._key = None
         self._value = None
         self._offered = None
+        self._pending = None
         # work buffers of the values' RNEA (the free-flyer base at the identity pose)
         self._qf = np.zeros(self.model.nq)
         self._qf[6] = 1.0
@@ -85,11 +81,16 @@ class GroundTerms:
         self._af = np.zeros(n + 3)
         # per contact: traction or not; polygon in the platform frame
         self.traction = np.array([c.n_traction > 0 for c in gm.contacts])
+        if gm._ff is not None:  # μ' = ν'_i in the free-flyer body model's ν'
+            self._mu_cols = gm._ff_cols[gm._body.independent]
+        self._xdot = np.zeros(n + robot.nv)  # dynamics()' work buffer
+        self.all_traction = bool(self.traction.all())
         verts = gm._points_b[gm._hull, :2]
         d = np.roll(verts, -1, axis=0) - verts
         d /= np.linalg.norm(d, axis=1)[:, None]
         self.vertices = verts
         self.inward = np.column_stack([-d[:, 1], d[:, 0]])
+        self.inward_offset = np.einsum("ij,ij->i", self.inward, verts)  # n_i · v_i
 
     def offer(self, q, v, u, vdot=None, derivatives=None) -> None:
         """Hand over the action model's v' (and its :class:`~mm_dyn.ForwardDynamicsDerivatives`) at (q, v, u).
@@ -98,6 +99,78 @@ class GroundTerms:
         inputs); :meth:`evaluate` at the same (q, v, u) reuses them instead of recomputing.
         """
         self._offered = ((q.tobytes(), v.tobytes(), u.tobytes()), vdot, derivatives)
+
+    def dynamics(self, q: np.ndarray, v: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """x' = (q', v') of the full model at (q, v, u), shape (n + nv,); the values of :meth:`evaluate` kept.
+
+        One KKT solve on the free-flyer body model (:meth:`~mm_dyn.contact.forces.GroundModel.free_flyer_solve`)
+        gives ν' and the multipliers, whose image Z λ holds every ground value: the action model's
+        dynamics and the terms' values at the cost of the dynamics alone (no RNEA of the values).
+        The result is a work buffer, overwritten by the next call.
+        """
+        gm = self.gm
+        phi = float(q[2])
+        c, s = math.cos(phi), math.sin(phi)
+        nu_ff, fdata = gm.free_flyer_solve(q, v, u, c, s)
+        n = self.n
+        xdot = self._xdot
+        xdot[:n] = nu_ff[gm._ff_cols]  # ν, then its base rates in the world
+        b0, b1 = xdot[:2].tolist()
+        xdot[0], xdot[1] = c * b0 - s * b1, s * b0 + c * b1
+        mudot = fdata.ddq[self._mu_cols]  # μ' = ν'_i
+        if self.base_in_v:  # v' = P μ' + P' μ with μ = Pᵀ v
+            x, y = v[:2].tolist()
+            mu = v.copy()
+            mu[0], mu[1] = c * x + s * y, -s * x + c * y
+            mudot = self.robot._vdot_from_mudot(mu, mudot, c, s)
+        xdot[n:] = mudot
+        # (longitudinal, lateral, normal, μ N, F, M) in the platform frame; the named values on demand (values())
+        values = {"o": gm._Z.dot(fdata.lambda_c)}
+        # the node's cost values follow at once, with these very arrays: matched by identity (held, so not
+        # reused) until the action model's calc ends (:meth:`release`)
+        self._pending = (q, v, u, values)
+        return xdot
+
+    def values(self, q: np.ndarray, v: np.ndarray, u: np.ndarray, named: bool = True) -> dict:
+        """The values of :meth:`evaluate` at (q, v, u) (those of :meth:`dynamics` within the same node's calc).
+
+        With ``named=False`` those of :meth:`dynamics` may hold o = Z λ alone (``"o"``).
+        """
+        p = self._pending
+        if p is not None and q is p[0] and v is p[1] and u is p[2]:
+            values = p[3]
+            return values if not named or "zmp" in values else self._named(values)
+        return self.evaluate(q, v, u, derivatives=False)[0]
+
+    def _named(self, values: dict) -> dict:
+        """``values`` (from :meth:`dynamics`: o = Z λ alone) with g, ll, normal and zmp added, in place."""
+        o = values["o"]
+        m, h = self.m, self.h
+        fx, fy, fz, mx, my, _ = o[4 * m :].tolist()
+        mpx, mpy = mx + h * fy, my - h * fx
+        # F_z = 0 only at a diverged trial state of a line search: a NaN ZMP, whose cost the solver rejects
+        values["zmp"] = np.array((-mpy / fz, mpx / fz)) if fz else np.full(2, np.nan)
+        values.update(g=np.array((fz, mpx, mpy)), ll=o[: 2 * m], normal=o[2 * m : 3 * m])
+        return values
+
+    def hold(self, q: np.ndarray, v: np.ndarray, u: np.ndarray, key, derivatives=None, values=None) -> None:
+        """Start of a node's calcDiff: :meth:`values` returns those at (q, v, u) for these very arrays.
+
+        Args:
+            q, v, u: The node.
+            key: (q, v, u) as bytes.
+            derivatives: The action model's :class:`~mm_dyn.ForwardDynamicsDerivatives` there, as :meth:`offer`.
+            values: The node's values if known (from :meth:`dynamics` in the node's calc at the same point).
+        """
+        if derivatives is not None:
+            self._offered = (key, derivatives.vdot, derivatives)
+        if values is None:
+            values = self.evaluate(q, v, u, derivatives=False)[0]
+        self._pending = (q, v, u, values)
+
+    def release(self) -> None:
+        """End of the node's calc or calcDiff: :meth:`values` compares arrays by content again."""
+        self._pending = None
 
     def _from_action(self, key):
         off = self._offered
@@ -230,6 +303,13 @@ class GroundTerms:
         }
 
 
+def _all_hold(g: np.ndarray) -> bool:
+    """Every g_i ≥ 0 (False where one is NaN: a diverged trial state's cost must come out NaN)."""
+    values = g.tolist()
+    total = sum(values)
+    return total == total and min(values, default=0.0) >= 0.0
+
+
 class _GroundInequality(CostTerm):
     """½ w Σ_i min(g_i(x, τ), 0)²: one-sided barrier on ground inequalities g ≥ 0 (base class)."""
 
@@ -240,6 +320,8 @@ class _GroundInequality(CostTerm):
             cached = GroundTerms(robot)
             robot.__dict__["_ground_terms"] = cached
         self.terms = cached
+        self.__dict__.pop("_offset", None)  # the per-term constants of _inequality, from these terms
+        self.__dict__.pop("_mu", None)
 
     def _inequality(self, values, jacobians) -> tuple[np.ndarray, np.ndarray | None]:
         raise NotImplementedError
@@ -252,9 +334,17 @@ class _GroundInequality(CostTerm):
     def residual(self, q, v, u):
         if u is None:
             return np.zeros(0)
-        values, _ = self.terms.evaluate(q, v, u, derivatives=False)
-        gi, _ = self._inequality(values, None)
+        gi, _ = self._inequality(self.terms.values(q, v, u), None)
         return np.minimum(gi, 0.0)
+
+    def value(self, q, v, u) -> float:
+        if u is None:
+            return 0.0
+        gi, _ = self._inequality(self.terms.values(q, v, u), None)
+        if _all_hold(gi):  # the common case: no barrier
+            return 0.0
+        r = np.minimum(gi, 0.0)
+        return 0.5 * self.weight * float(r.dot(r))
 
     def accumulate(self, q, v, u, acc) -> None:
         """Add ℓ and its Gauss-Newton derivatives: nothing where every g_i ≥ 0 (the values alone decide).
@@ -264,11 +354,10 @@ class _GroundInequality(CostTerm):
         """
         if u is None:
             return
-        values, _ = self.terms.evaluate(q, v, u, derivatives=False)
-        gi, _ = self._inequality(values, None)
-        active = gi < 0.0
-        if not active.any():
+        gi, _ = self._inequality(self.terms.values(q, v, u), None)
+        if _all_hold(gi):
             return
+        active = gi < 0.0
         values, jac = self.terms.evaluate(q, v, u)
         gi, G = self._inequality(values, jac)
         r, G = gi[active], G[active]
@@ -316,8 +405,13 @@ class ZMPMarginCost(_GroundInequality):
 
     def _inequality(self, values, jac):
         t = self.terms
-        s = np.einsum("ij,ij->i", t.inward, values["zmp"] - t.vertices)
-        return s - self.margin, None if jac is None else t.inward @ jac["zmp"]
+        # n_i · (zmp - v_i) - margin; the terms' polygon is fixed with them (a new robot geometry binds anew)
+        offset = self.__dict__.get("_offset")
+        if offset is None:
+            offset = self._offset = t.inward_offset + self.margin
+        s = t.inward.dot(values["zmp"])
+        s -= offset
+        return s, None if jac is None else t.inward @ jac["zmp"]
 
 
 class FrictionCost(_GroundInequality):
@@ -340,12 +434,17 @@ class FrictionCost(_GroundInequality):
     def _inequality(self, values, jac):
         t = self.terms
         m = t.m
-        L, A = values["ll"][:m], values["ll"][m:]
+        ll = values["ll"]
+        L, A = ll[:m], ll[m:]
         ft = np.hypot(L, A)
-        mu = t.gm.mu * (1.0 - self.margin)
-        g = mu * values["normal"] - ft
+        mu_src, mu = self.__dict__.get("_mu", (None, None))
+        if mu_src is not t.gm.mu:  # (1 - margin) μ per contact, again where the robot's μ changed
+            mu_src, mu = t.gm.mu, t.gm.mu * (1.0 - self.margin)
+            self._mu = (mu_src, mu)
+        g = mu * values["normal"]
+        g -= ft
         if jac is None:
-            return g[t.traction], None
+            return (g if t.all_traction else g[t.traction]), None
         dL, dA = jac["ll"][:m], jac["ll"][m:]
         safe = np.where(ft > 0, ft, 1.0)
         dft = (L[:, None] * dL + A[:, None] * dA) / safe[:, None]
