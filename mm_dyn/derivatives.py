@@ -28,6 +28,9 @@ depends on the heading phi alone, F = F_k + cos(phi) F_c + sin(phi) F_s, so ∂F
 has one non-zero slice ∂F/∂phi, and ∂²F/∂phi² is exact as well: the fast path here.
 With casters F depends on the swivel angles too; the general chain rule with every
 ∂F/∂q_k and ∂²F/∂q_j∂q_k (exact, closed form) is in :mod:`mm_dyn.general_derivatives`.
+The full model's derivatives with casters and steered wheels run on the platform-frame body
+model instead, through the swivel and steering angles alone
+(:mod:`mm_dyn.body_frame_general_derivatives`, compiled kernels where numba is installed).
 :class:`DerivativesNotAvailableError` remains for a constraint neither path covers
 and for callers that need the heading-only form (the Crocoddyl action models).
 """
@@ -40,6 +43,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from .body_frame_general_derivatives import frame_general_path
 from .constraints import PlatformConstraint
 from .dynamics import _spd_solve
 from .exceptions import MmDynError
@@ -251,6 +255,11 @@ class DerivativesMixin:
         try:
             if model == "full" and self._fast_derivatives:
                 out = self._fd_derivatives_full(q, v, tau)
+            elif model == "full" and (path := frame_general_path(self)) is not None:
+                # F(q) of the swivel or steering angles: the platform-frame path of
+                # mm_dyn.body_frame_general_derivatives, which checks v' itself (naming a NaN or inf
+                # argument; the reduced form where M_b is singular)
+                return ForwardDynamicsDerivatives(*path.derivatives(q, v, tau))
             else:
                 variant = self._check_variant(model)
                 if self._general_basis():
@@ -359,10 +368,19 @@ class DerivativesMixin:
 
     def _linearize_general(self, q, v, tau, model) -> Linearization:
         """:meth:`linearize` where F depends on more than phi: ∂(F v)/∂q = [∂F/∂q_k v]_k (casters)."""
-        q = self._check_q(q)
-        v = self._check_v(v)
-        tau = self._check_tau(tau)
-        vdot, dq, dv, dtau, _, kin = _forward_general(self, q, v, tau, self._check_variant(model))
+        if not self._plain_arrays(q, v, tau):
+            q = self._check_q(q)
+            v = self._check_v(v)
+            tau = self._check_tau(tau)
+        try:
+            vdot, dq, dv, dtau, _, kin = _forward_general(self, q, v, tau, self._check_variant(model))
+            finite = math.isfinite(vdot.dot(vdot))
+        except ValueError:  # math.cos(inf)
+            finite = False
+        if not finite:  # NaN or inf in an argument: name it
+            self._check_q(q)
+            self._check_v(v)
+            self._check_tau(tau)
         n, nv = self.n, self.nv
         A = np.zeros((n + nv, n + nv))
         A[:n, :n] = kin.P

@@ -42,6 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .body_frame_general_derivatives import frame_general_path
 from .dynamics import _spd_solve
 
 
@@ -169,7 +170,21 @@ def _id_partials(robot, q, v, vdot, variant):
 
 
 def forward_derivatives(robot, q, v, tau, variant):
-    """(v', ∂v'/∂q, ∂v'/∂v, ∂v'/∂τ, K) of K v' = S τ + C at checked arguments (any F(q))."""
+    """(v', ∂v'/∂q, ∂v'/∂v, ∂v'/∂τ, K, kinematics) of K v' = S τ + C at checked arguments (any F(q)).
+
+    The full model takes the platform-frame path of :mod:`mm_dyn.body_frame_general_derivatives`
+    where it applies (the same results, faster); :func:`reference_forward_derivatives` otherwise.
+    The kinematics hold ``qdot``, ``P`` = ∂(F v)/∂q and ``jet.F``.
+    """
+    if variant == "full":
+        path = frame_general_path(robot)
+        if path is not None:
+            return path.derivatives_and_kinematics(q, v, tau)
+    return reference_forward_derivatives(robot, q, v, tau, variant)
+
+
+def reference_forward_derivatives(robot, q, v, tau, variant):
+    """:func:`forward_derivatives` by the chain rule on the full model (the module docstring), any variant."""
     if variant == "full" and robot._fast:
         vdot = robot._fd_full(q, v, tau)
     else:
@@ -218,4 +233,11 @@ def inverse_derivatives(robot, q, v, vdot, variant):
     return tau, dtau_dq, S_pinv @ (F.T @ dID_dv), S_pinv @ K
 
 
-__all__ = ["BasisJet", "basis_jet", "forward_derivatives", "inverse_derivatives", "kinematics"]
+__all__ = [
+    "BasisJet",
+    "basis_jet",
+    "forward_derivatives",
+    "inverse_derivatives",
+    "kinematics",
+    "reference_forward_derivatives",
+]
