@@ -312,7 +312,7 @@ class GroundModel:
 
     def compute(self, q, v, tau, vdot=None) -> GroundForces:  # noqa: PLR0915 (one state, inline)
         """The ground forces at (q, v) under inputs τ (and their accelerations v', if known), checked arrays."""
-        robot, model, data = self.robot, self.model, self.data
+        robot = self.robot
         x, y, phi = q[:3].tolist()
         c, s = math.cos(phi), math.sin(phi)
         h = self.floor
@@ -325,7 +325,20 @@ class GroundModel:
                 o, util, w, finite = ground_from_multipliers(self._Z, fdata.lambda_c, x, y, c, s, h, m)
                 if not finite:  # NaN or inf in an argument reach F_z or the ZMP: name it
                     robot._check_q(q), robot._check_v(v), robot._check_tau(tau)
-                return self._result(o[2 * m : 3 * m], o[:m], o[m : 2 * m], util, w, (self, q, x, y, c, s))
+                # the frozen dataclass's fields set at once, as _result does (inline: called per sample)
+                out = object.__new__(GroundForces)
+                out.__dict__.update(
+                    names=self.names,
+                    kinds=self.kinds,
+                    normal=o[2 * m : 3 * m],
+                    longitudinal=o[:m],
+                    lateral=o[m : 2 * m],
+                    friction_coefficient=self._mu,
+                    utilisation=util,
+                    wrench_and_zmp=w,
+                    _state=(self, q, x, y, c, s),
+                )
+                return out
             o = self._Z.dot(fdata.lambda_c)  # (longitudinal, lateral, normal, μ N, F, M): see _setup_free_flyer
             fx, fy, fz, mx, my, mz = o[4 * m :].tolist()  # (F, M) in the platform axes, about (x, y, 0)
             mpx, mpy = mx + h * fy, my - h * fx  # about the floor point below the platform origin
@@ -345,6 +358,7 @@ class GroundModel:
             w = np.array((fx, fy, fz, mx + y * fz, my - x * fz, mz + x * fy - y * fx, zx, zy, h))
             return self._result(normal, longitudinal, lateral, util, w, (self, q, x, y, c, s))
         else:
+            model, data = self.model, self.data
             if vdot is None:
                 vdot = robot.forward_dynamics(q, v, tau)
             cons = self.constraint
