@@ -46,7 +46,7 @@ import pinocchio as pin
 from .body_frame_general_derivatives import frame_general_path
 from .constraints import PlatformConstraint
 from .dynamics import _spd_solve
-from .exceptions import MmDynError
+from .exceptions import MmDynError, SingularConfigurationError
 from .general_derivatives import forward_derivatives as _forward_general
 from .general_derivatives import inverse_derivatives as _inverse_general
 
@@ -266,7 +266,8 @@ class DerivativesMixin:
                     return ForwardDynamicsDerivatives(*_forward_general(self, q, v, tau, variant)[:5])
                 self._basis_parts()
                 out = self._fd_derivatives(q, v, tau, variant)
-        except ValueError:  # math.cos(inf): name the argument instead of "math domain error"
+        except (ValueError, SingularConfigurationError):
+            # math.cos(inf), or a NaN steering angle taken for a singular A_d: name the argument
             self._check_q(q)
             self._check_v(v)
             self._check_tau(tau)
@@ -374,10 +375,12 @@ class DerivativesMixin:
             tau = self._check_tau(tau)
         try:
             vdot, dq, dv, dtau, _, kin = _forward_general(self, q, v, tau, self._check_variant(model))
-            finite = math.isfinite(vdot.dot(vdot))
-        except ValueError:  # math.cos(inf)
-            finite = False
-        if not finite:  # NaN or inf in an argument: name it
+        except (ValueError, SingularConfigurationError):  # math.cos(inf), a NaN steering angle: name it
+            self._check_q(q)
+            self._check_v(v)
+            self._check_tau(tau)
+            raise
+        if not math.isfinite(vdot.dot(vdot)):  # NaN or inf in an argument: name it
             self._check_q(q)
             self._check_v(v)
             self._check_tau(tau)

@@ -358,7 +358,8 @@ class DynamicsMixin(BodyFrameMixin):
                 out = self._fd_full(q, v, tau)
             else:
                 out = self._reduced(q, v, self._check_variant(model)).forward(tau)
-        except ValueError:  # math.cos(inf): name the argument instead of "math domain error"
+        except (ValueError, SingularConfigurationError):
+            # math.cos(inf), or a NaN steering angle taken for a singular A_d: name the argument
             self._check_q(q)
             self._check_v(v)
             self._check_tau(tau)

@@ -248,3 +248,16 @@ def test_a_steering_joint_written_as_fixed_is_named_as_fixed_not_unknown(tmp_pat
     path.write_text(text)
     with pytest.raises(mm_dyn.WheelError, match=r"steered_steer.*fixed joint.*revolute or continuous"):
         mm_dyn.load(path, **rr.load_kwargs())
+
+
+@pytest.mark.parametrize("name", ["car_2dof", "swerve_2dof", "pr2_base_2dof"])
+def test_a_nan_coordinate_is_named_not_taken_for_a_singular_steering(name):
+    """A NaN steering angle makes A_d(β) NaN, which the solve would report as singular: the call names q."""
+    robot = mm_dyn.load(name)
+    q, v, tau = robot.neutral(), np.zeros(robot.nv), np.zeros(robot.nu)
+    for i, coord in enumerate(robot.coordinate_names):
+        bad = q.copy()
+        bad[i] = np.nan
+        for call in (robot.forward_dynamics, robot.forward_dynamics_derivatives, robot.linearize):
+            with pytest.raises(mm_dyn.NonFiniteError, match=re.escape(coord)):
+                call(bad, v, tau)
