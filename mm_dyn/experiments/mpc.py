@@ -23,7 +23,6 @@ the largest wheel-slip velocity max_t |A(q) q'|.
 
 from __future__ import annotations
 
-import math
 import time
 from pathlib import Path
 
@@ -38,6 +37,7 @@ from ..simulation import simulate
 from . import planning as plan_exp
 from . import sliding_mode as sm_exp
 from . import two_step as ts_exp
+from ._mpc_tools import _mpc_metrics, _slip, _Table, force_input
 from ._report import (
     GROUND_HEADER,
     format_table,
@@ -96,42 +96,6 @@ SETTINGS: dict = {
         "torque_weight": 1e-3,
     },
 }
-
-
-class _Table:
-    """f(t) sampled on a grid of step h up to t_max, linearly interpolated (constant outside)."""
-
-    def __init__(self, fn, t_max: float, h: float) -> None:
-        self.h = h
-        self.values = np.asarray(fn(np.arange(math.ceil(t_max / h) + 2) * h), dtype=float)
-
-    def __call__(self, t: float) -> np.ndarray:
-        x = min(max(t / self.h, 0.0), len(self.values) - 1.0)
-        i = min(int(x), len(self.values) - 2)
-        w = x - i
-        return (1.0 - w) * self.values[i] + w * self.values[i + 1]
-
-
-def _slip(traj) -> float:
-    viol = traj.constraint_violation()
-    return float(np.abs(viol).max()) if viol.size else 0.0
-
-
-def _mpc_metrics(ctrl: MPCController) -> dict:
-    st = 1e3 * np.array(ctrl.solve_times)
-    warm = st[1:] if len(st) > 1 else st
-    cpu = 1e3 * np.array(ctrl.solve_cpu_times)
-    cpu = cpu[1:] if len(cpu) > 1 else cpu
-    return {
-        "solves": len(st),
-        "solve_cpu_ms_median": float(np.median(cpu)),
-        "solve_cpu_ms_max": float(cpu.max()),
-        "solve_ms_median": float(np.median(warm)),
-        "solve_ms_p95": float(np.percentile(warm, 95)),
-        "solve_ms_max": float(warm.max()),
-        "first_solve_ms": float(st[0]),
-        "iterations_mean": float(np.mean(ctrl.iterations_used[1:] or ctrl.iterations_used)),
-    }
 
 
 def _section_52(t_final: float) -> tuple[dict, dict]:
@@ -267,18 +231,6 @@ def _section_53(t_final: float) -> tuple[dict, dict]:
             trajs[(task.name, cname)] = (traj, ee_err)
         out[task.name] = runs
     return out, trajs
-
-
-def force_input(robot, q: np.ndarray, force: np.ndarray) -> np.ndarray:
-    """τ_f = S⁻¹ Fᵀ J_pᵀ f: the inputs whose effect on v' equals a world force f [N] on the end effector.
-
-    With the force, K v' = S τ + Fᵀ J_pᵀ f + C = S (τ + τ_f) + C, exact where S is invertible
-    (planar_2dof: S = I).
-    """
-    J = robot.position_jacobian(q)
-    F = robot.F(q)
-    S = F[robot.input_indices].T
-    return np.linalg.solve(S, F.T @ (J.T @ force))
 
 
 def _section_51(t_end: float | None) -> tuple[dict, dict]:
