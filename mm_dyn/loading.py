@@ -34,7 +34,7 @@ from .bundled import BUNDLED, _Bundled, bundled_robots, urdf_directory
 from .description import Description, read_description
 from .exceptions import FrameNotFoundError, InvalidArgumentError, ShapeError, UnknownRobotError, URDFError
 from .platforms import Platform
-from .undeclared_wheels import warn_undeclared_wheels
+from .undeclared_wheels import describe_candidates, warn_undeclared_wheels
 from .urdf_model import (
     MimicSpec,
     append,
@@ -94,13 +94,15 @@ def _read(
     return source
 
 
-def _check_platform(platform) -> None:
+def _check_platform(platform, desc: Description | None = None) -> None:
+    """A Platform instance, or an error naming the valid ones (and the URDF's wheel-like joints, given ``desc``)."""
     if platform is None:
         raise InvalidArgumentError(
             "platform",
             None,
             "DifferentialDrive(left_wheel=..., right_wheel=...), Omnidirectional(wheels=[...]) or "
-            "Mecanum(front_left=..., ...) for a URDF that is not bundled",
+            "Mecanum(front_left=..., ...) for a URDF that is not bundled"
+            + (describe_candidates(desc) if desc is not None else ""),
         )
     if not isinstance(platform, Platform):
         raise InvalidArgumentError(
@@ -222,6 +224,8 @@ def load(
         end_effector = bundled.end_effector if end_effector is None else end_effector
         if passive_joints is None:
             passive_joints = bundled.passive_joints
+    if platform is None:  # read the description first, to name its joints that look like wheels
+        _check_platform(platform, _read(src, package_dirs, xacro_args))
     _check_platform(platform)
     if end_effector is None:
         raise InvalidArgumentError("end_effector", None, "the name of the end-effector frame")
@@ -320,8 +324,8 @@ def compose(
     """
     p_src, _ = _source(platform_urdf)
     a_src, _ = _source(arm_urdf)
-    _check_platform(platform)
     p_desc = _read(p_src, None if isinstance(p_src, Description) else package_dirs, None)
+    _check_platform(platform, p_desc)
     a_desc = _read(a_src, None if isinstance(a_src, Description) else package_dirs, None)
     p_path, a_path = p_desc.path, a_desc.path
     p_model = p_desc.model()

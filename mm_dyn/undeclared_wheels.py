@@ -82,6 +82,76 @@ def undeclared_wheels(robot) -> list[tuple[str, float]]:
     return found
 
 
+def candidate_wheels(desc) -> list[tuple[str, float, np.ndarray, str | None]]:
+    """(joint, radius [m], position (3,) [m], caster swivel or None) of a description's wheel-like joints.
+
+    For a URDF loaded without a platform: every revolute or continuous joint with a horizontal axis
+    whose link has a wheel radius in the description and whose rim is at the lowest rim of them all
+    (within 1 mm or 2 % of the radius), at the URDF's neutral configuration, and that hangs from the
+    root link directly, through prismatic joints (a suspension), or through one vertical revolute
+    joint (a caster's swivel, returned with it).
+
+    Args:
+        desc: A :class:`~mm_dyn.description.Description`.
+    """
+    try:
+        model = desc.model()
+    except MmDynError:
+        return []
+    data = model.createData()
+    pin.computeJointJacobians(model, data, pin.neutral(model))
+
+    def axis(jid: int) -> np.ndarray:
+        return pin.getJointJacobian(model, data, jid, pin.LOCAL_WORLD_ALIGNED)[3:, model.joints[jid].idx_v]
+
+    found = []
+    for jid in range(1, model.njoints):
+        if model.joints[jid].nv != 1:
+            continue
+        a = axis(jid)
+        if np.linalg.norm(a) < 0.5 or abs(a[2]) > 1e-6 * np.linalg.norm(a):
+            continue  # prismatic, or not a horizontal spin axis
+        swivel, parent = None, model.parents[jid]
+        while parent != 0 and model.joints[parent].nv == 1 and np.linalg.norm(axis(parent)) < 0.5:
+            parent = model.parents[parent]  # a prismatic joint: a suspension
+        if parent != 0 and model.joints[parent].nv == 1 and model.parents[parent] == 0:
+            b = axis(parent)
+            if np.linalg.norm(b) > 0.5 and np.linalg.norm(b[:2]) < 1e-6 * np.linalg.norm(b):
+                swivel, parent = model.names[parent], 0  # a vertical revolute joint on the root: a caster
+        if parent != 0:
+            continue
+        try:
+            r = desc.wheel_radius(model.names[jid]).radius
+        except (MmDynError, KeyError, AttributeError, ValueError):
+            continue
+        if r:
+            found.append((model.names[jid], float(r), data.oMi[jid].translation.copy(), swivel))
+    if not found:
+        return []
+    floor = min(p[2] - r for _, r, p, _ in found)
+    return [c for c in found if abs(c[2][2] - c[1] - floor) <= max(_FLOOR_TOLERANCE, 0.02 * c[1])]
+
+
+def describe_candidates(desc) -> str:
+    """A clause listing :func:`candidate_wheels` for an error message (empty if there is none)."""
+    found = candidate_wheels(desc)
+    if not found:
+        return ""
+    wheels = [(n, r, p) for n, r, p, sw in found if sw is None]
+    casters = [(sw, n) for n, _, _, sw in found if sw is not None]
+    parts = [f"{n!r} (r = {r:.4g} m at x = {p[0]:+.3g}, y = {p[1]:+.3g} m)" for n, r, p in wheels]
+    parts += [f"a caster (swivel {sw!r}, wheel {n!r})" for sw, n in casters]
+    text = f"; joints that look like wheels on the floor in this URDF: {', '.join(parts)}"
+    if len(wheels) == 2:
+        (a, _, pa), (b, _, pb) = wheels
+        left, right = (a, b) if pa[1] >= pb[1] else (b, a)
+        caster_args = ""
+        if casters:
+            caster_args = ", casters=[" + ", ".join(f"mm_dyn.Caster({sw!r}, {n!r})" for sw, n in casters) + "]"
+        text += f", e.g. platform=mm_dyn.DifferentialDrive({left!r}, {right!r}{caster_args})"
+    return text
+
+
 def warn_undeclared_wheels(robot) -> None:
     """Warn (:class:`UndeclaredWheelWarning`) about the joints :func:`undeclared_wheels` finds."""
     found = undeclared_wheels(robot)

@@ -38,3 +38,24 @@ def test_husky_with_its_rear_wheels_passive_loads_without_a_warning(husky):
 @pytest.mark.parametrize("name", ["planar_2dof", "mecanum_5dof", "omni_3dof", "car_2dof", "pr2_base_2dof"])
 def test_bundled_robots_have_no_undeclared_wheel(name):
     assert undeclared_wheels(mm_dyn.load(name)) == []
+
+
+def test_a_urdf_without_a_platform_names_its_wheel_like_joints():
+    """The error lists the wheels (and casters) of the URDF, and the platform it suggests loads."""
+    import re
+
+    for name, wheels, casters in (
+        ("tiago", ["wheel_left_joint", "wheel_right_joint"], 0),
+        ("tiago_pro", [f"wheel_{s}_joint" for s in ("front_left", "front_right", "rear_left", "rear_right")], 0),
+        ("tiago_dual", ["wheel_left_joint", "wheel_right_joint"], 4),
+    ):
+        path, dirs = mm_dyn.example_robot_data_urdf(name)
+        with pytest.raises(mm_dyn.InvalidArgumentError) as err:
+            mm_dyn.load(path, package_dirs=dirs)
+        text = str(err.value)
+        assert re.findall(r"'(\w+)' \(r = ", text) == wheels, text
+        assert text.count("a caster (swivel") == casters
+        if name == "tiago":
+            left, right = re.search(r"platform=mm_dyn\.DifferentialDrive\('(\w+)', '(\w+)'\)", text).groups()
+            robot = mm_dyn.load(path, mm_dyn.DifferentialDrive(left, right), "arm_tool_link", package_dirs=dirs)
+            assert robot.platform.wheel_names == tuple(wheels)
