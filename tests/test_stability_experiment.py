@@ -64,3 +64,36 @@ def test_the_stability_terms_keep_the_optimised_reach_on_its_wheels(quick_run):
         assert run["simulated_ee_error_m"] < 0.01
         # the simulated run follows the plan (no drift off it)
         assert abs(run["simulated_min_tip_over_margin_m"] - run["planned_min_tip_over_margin_m"]) < 0.005
+
+
+def test_mpc_with_the_stability_terms_stays_on_its_wheels_where_plain_mpc_tips(quick_run, monkeypatch):
+    """Closed loop: the plain MPC's reach tips and slips; with the terms the margin and friction reserve hold.
+
+    The reported figures are recomputed at every fifth sample of the run by the full model's RNEA form
+    of the ground forces (not the free-flyer KKT solve that the MPC's terms and the series use).
+    """
+    from mm_dyn.experiments.stability_mpc import MPC_SETTINGS, mpc_runs
+
+    _, metrics = quick_run
+    plain, stable = metrics["mpc"]["plain"], metrics["mpc"]["stability"]
+    s = metrics["settings"]["mpc"]
+    assert plain["tips"] and plain["min_tip_over_margin_m"] < 0.0
+    assert plain["max_friction_utilisation"] > 1.0
+    assert not stable["tips"]
+    assert stable["min_tip_over_margin_m"] >= s["zmp_margin_m"]
+    assert stable["max_friction_utilisation"] <= 1.0
+    assert stable["share_beyond_friction"] == 0.0
+    # an independent recomputation: the run again, its margins and utilisation from ground_forces directly
+    out, trajs = mpc_runs(quick=True)
+    traj = trajs["stability"]
+    robot = traj.robot
+    monkeypatch.setattr(robot._ground(), "_ff", None)  # the RNEA form: v' from forward_dynamics, then W r
+    margins, utils = [], []
+    for k in range(0, len(traj.t), 5):
+        g = robot.ground_forces(traj.q[k], traj.v[k], traj.tau[k])
+        margins.append(g.tip_over_margin)
+        utils.append(g.max_utilisation)
+    assert min(margins) >= out["stability"]["min_tip_over_margin_m"] - 1e-12
+    assert max(utils) <= out["stability"]["max_friction_utilisation"] + 1e-12
+    assert out["stability"]["min_tip_over_margin_m"] == pytest.approx(stable["min_tip_over_margin_m"], abs=1e-9)
+    assert MPC_SETTINGS["zmp_margin_m"] == s["zmp_margin_m"]

@@ -12,6 +12,9 @@ slips. T is swept and the limit bisected:
   models (``forward_dynamics(model=...)``), and the ground forces of that predicted motion (the
   floor's forces that motion needs): what a planner trusting that model would conclude.
 
+**Closed loop** (:mod:`mm_dyn.experiments.stability_mpc`): ``planar_2dof`` reaching 0.3 m ahead under
+the MPC experiment's Section 5.3 MPC, without the stability terms (it tips and slips) and with them.
+
 **The stability-constrained optimisation**: the same robot (without joint damping) reaching 0.5 m
 ahead in 0.7 s, optimised by :class:`~mm_dyn.optimal_control.TrajectoryOptimizer` without and
 with :class:`~mm_dyn.optimal_control.ZMPMarginCost` and
@@ -36,6 +39,7 @@ from ..contact.series import GroundSeries, _series, plot_stability
 from ..progress import step
 from ..robot import load
 from ._report import format_table, pyplot, save_figure, write_metrics
+from .stability_mpc import MPC_SETTINGS, mpc_figure, mpc_runs
 
 MODELS: tuple[str, ...] = ("full", "no_coupling", "decoupled")
 
@@ -352,8 +356,12 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
             results[model][criterion]["relative_to_full"] = rel
     with step("the reaching task optimised without and with the stability terms, each simulated"):
         optimised, opt_trajs = optimisation(settings)
+    with step("a reach under MPC without and with the stability terms, closed loop"):
+        closed, mpc_trajs = mpc_runs(quick)
     figures = _figures(robot, results, out_dir, timing)
     figures.append(_optimisation_figure(opt_trajs, settings, out_dir))
+    figures.append(mpc_figure(mpc_trajs, out_dir).name)
+    settings["mpc"] = MPC_SETTINGS
     metrics = {
         "experiment": "stability",
         "quick": quick,
@@ -361,6 +369,7 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
         "limits": results,
         "figures": figures,
         "optimisation": optimised,
+        "mpc": closed,
         "wall_time_s": time.perf_counter() - start,
     }
     write_metrics(out_dir, metrics)
@@ -396,6 +405,27 @@ def run(out_dir: Path, *, html: bool = False, quick: bool = False) -> dict:
             ],
             f"The tool {o['goal_ahead_m']:g} m ahead in {o['horizon_s']:g} s, optimised without and with the stability "
             f"terms (ZMP margin {100 * o['zmp_margin_m']:g} cm, utilisation <= 1), simulated with the full model",
+        )
+    )
+    m = MPC_SETTINGS
+    print(
+        format_table(
+            ["MPC", "min margin [cm]", "tips", "max utilisation", "samples beyond μN", "tool error [mm]", "solve [ms]"],
+            [
+                [
+                    name,
+                    f"{100 * r['min_tip_over_margin_m']:.2f}",
+                    "yes" if r["tips"] else "no",
+                    f"{r['max_friction_utilisation']:.3f}",
+                    f"{100 * r['share_beyond_friction']:.0f} %",
+                    f"{1e3 * r['final_ee_error_m']:.1f}",
+                    f"{r['solve_ms_median']:.1f}",
+                ]
+                for name, r in closed.items()
+            ],
+            f"{m['robot']} reaching {m['goal_ahead_m']:g} m ahead under MPC, closed loop on the full model, without "
+            f"and with the stability terms (ZMP margin {100 * m['zmp_margin_m']:g} cm, utilisation <= "
+            f"{1 - m['friction_margin']:g}, loads >= {m['min_normal_N']:g} N)",
         )
     )
     del html
