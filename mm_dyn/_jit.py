@@ -16,8 +16,8 @@ try:  # optional: the NumPy path is used without it
 except ImportError:  # pragma: no cover - exercised where numba is absent
     _numba = None
 
-#: Whether the compiled kernels are used (numba importable and ``MM_DYN_NO_JIT`` unset).
-KERNELS_AVAILABLE: bool = _numba is not None and not os.environ.get("MM_DYN_NO_JIT")
+#: Whether the compiled kernels are used (numba importable and ``MM_DYN_NO_JIT`` unset, empty or ``0``).
+KERNELS_AVAILABLE: bool = _numba is not None and os.environ.get("MM_DYN_NO_JIT", "") in ("", "0")
 
 
 def njit(fn):

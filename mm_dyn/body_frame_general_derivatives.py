@@ -43,7 +43,7 @@ import numpy as np
 import pinocchio as pin
 
 from ._jit import KERNELS_AVAILABLE
-from .body_frame_general_kernels import jet_kernel
+from .body_frame_general_kernels import jet_kernel, work_views
 from .body_frame_general_solve import frame_kinematics, solve
 from .dynamics import _spd_solve_in_place
 
@@ -94,8 +94,19 @@ class FrameGeneralPath:
             self._nu, self._acc, self._qb = self._bufs[3], self._bufs[4], self._bufs[6]
             self._model, self._data = robot._body.model, robot._body.data  # refresh() builds a new path
             self._sol_shape, self._K_shape, self._n_nv = (nv, self._width), (nv, nv), n + nv
-            k = self._bufs[5].shape[0]
+            k = self._k = self._bufs[5].shape[0]
             self._sizes = np.array((n, nv, len(self.idx), k, robot.nu, *self.idx, *self._E_rows), dtype=np.int64)
+
+    def __getstate__(self) -> dict:
+        # the views of the work array W are rebuilt from the copy of W (a deep copy would make them arrays
+        # of their own, which the jet kernel would no longer write)
+        return {k: val for k, val in self.__dict__.items() if k not in ("_bufs", "_nu", "_acc", "_qb")}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        if self.use_kernels:
+            self._bufs = work_views(self._W, self._n, self._nv, len(self.idx), self._k)
+            self._nu, self._acc, self._qb = self._bufs[3], self._bufs[4], self._bufs[6]
 
     def derivatives(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray):
         """v' of the full model and its derivatives, at arguments of the right shapes.
@@ -125,6 +136,9 @@ class FrameGeneralPath:
         if self.use_kernels and not base_in_v:  # μ = v: _kernels inline (the optimisers call it per node)
             if not self._jet(q, v, vdot, self._fc, self._ic, self._W) <= 1e12:
                 self.basis._factor(self._bufs[5].copy(), q)  # raises the basis' named SingularConfigurationError
+                sol, K = self._solve_numpy(q, v, vdot, tau)  # its exact check passed: the NumPy code, whole
+                n, m = self._n, self._n_nv
+                return vdot, sol[:, :n], sol[:, n:m], sol[:, m:], K
             data = self._data
             dq, dnu, M = pin.computeRNEADerivatives(self._model, data, self._qb, self._nu, self._acc)
             sol = np.empty(self._sol_shape)
@@ -156,6 +170,7 @@ class FrameGeneralPath:
         bufs = self._bufs
         if not self._jet(q, mu, mudot, self._fc, self._ic, self._W) <= 1e12:
             self.basis._factor(bufs[5].copy(), q)  # raises the basis' named SingularConfigurationError
+            return self._solve_numpy(q, mu, mudot, tau)  # its exact check passed: the NumPy code, whole
         data = self._data
         dq, dnu, M = pin.computeRNEADerivatives(self._model, data, self._qb, self._nu, self._acc)
         sol = np.empty(self._sol_shape)

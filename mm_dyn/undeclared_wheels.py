@@ -134,7 +134,10 @@ def candidate_wheels(desc) -> list[tuple[str, float, np.ndarray, str | None]]:
 
 def describe_candidates(desc) -> str:
     """A clause listing :func:`candidate_wheels` for an error message (empty if there is none)."""
-    found = candidate_wheels(desc)
+    try:
+        found = candidate_wheels(desc)
+    except Exception:  # noqa: BLE001 - a hint only: whatever fails here must not replace the error it adds to
+        return ""
     if not found:
         return ""
     wheels = [(n, r, p) for n, r, p, sw in found if sw is None]

@@ -113,3 +113,19 @@ def test_a_copied_robot_keeps_its_kernel_buffers_consistent(name):
     assert np.shares_memory(buf.A, buf.work) and np.shares_memory(buf.nu, buf.work)
     ref = robot.reduced_dynamics(q, v).forward(tau)
     np.testing.assert_allclose(twin.forward_dynamics(q, v, tau), ref, rtol=1e-10, atol=1e-10 * np.abs(ref).max())
+
+
+@pytest.mark.parametrize("name", ["swerve_2dof", "caster_2dof"])
+def test_a_copied_robot_keeps_its_derivative_buffers_consistent(name):
+    """The platform-frame derivatives' work array and its views survive copy.deepcopy of a robot that used them."""
+    robot = mm_dyn.load(name)
+    rng = np.random.default_rng(5)
+    q, v, tau = robot.random_configuration(rng), rng.normal(size=robot.nv), rng.normal(size=robot.nu)
+    robot.forward_dynamics_derivatives(q, v, tau)  # builds the path and its buffers
+    twin = copy.deepcopy(robot)
+    q2 = robot.random_configuration(rng)  # another state: stale buffers would show
+    ref = robot.forward_dynamics_derivatives(q2, v, tau)
+    got = twin.forward_dynamics_derivatives(q2, v, tau)
+    for attr in ("vdot", "dvdot_dq", "dvdot_dv", "dvdot_dtau"):
+        r = getattr(ref, attr)
+        np.testing.assert_allclose(getattr(got, attr), r, rtol=0, atol=1e-10 * max(1.0, np.abs(r).max()))

@@ -12,6 +12,7 @@ from mm_dyn.optimal_control import (
     FramePositionCost,
     FrictionCost,
     MinNormalForceCost,
+    MPCController,
     TorqueRegularization,
     TrajectoryOptimizer,
     VelocityRegularization,
@@ -179,14 +180,42 @@ def test_one_solve_gives_the_nodes_dynamics_and_stability_costs(name, monkeypatc
                 assert np.abs(got[k] - r).max() <= 1e-9 * max(1.0, np.abs(r).max()), (name, seed, k)
 
 
+def test_weights_and_margins_changed_after_the_model_is_built_apply():
+    """The node's combined value (kernel constants, cached offsets) follows each term's weight and margin."""
+    from mm_dyn.optimal_control.action import IntegratedReducedModel, ReducedDynamicsModel
+
+    robot = make_robot("planar_2dof")
+    costs = [ZMPMarginCost(0.5, 10.0), FrictionCost(1.0, margin=0.5), MinNormalForceCost(80.0, 1.0)]
+    model = IntegratedReducedModel(ReducedDynamicsModel(robot, costs), 0.02, "euler")
+    data = model.createData()
+    q, v, u = _state(robot, 2)
+    x = np.concatenate([q, v])
+    for change in (None, ("weight", 10.0), ("margin", 0.3), ("minimum", 60.0)):
+        if change is not None:
+            for c in costs:
+                if hasattr(c, change[0]):
+                    setattr(c, change[0], change[1] if change[0] != "weight" else c.weight * change[1])
+        model.calc(data, x, u)
+        ref = 0.02 * sum(c.value(q, v, u) for c in costs)  # each term on its own, after the change
+        assert ref > 0
+        assert data.cost == pytest.approx(ref, rel=1e-10), change
+
+
 def test_an_input_offset_is_refused_with_the_stability_terms():
     robot = make_robot("planar_2dof")
     opt = TrajectoryOptimizer(robot, [ZMPMarginCost(0.02), TorqueRegularization(1e-3)], [], horizon=0.2, nodes=4)
     with pytest.raises(InvalidArgumentError, match="external force"):
         opt.set_input_offset(np.ones(robot.nu))
-    TrajectoryOptimizer(robot, [TorqueRegularization(1e-3)], [], horizon=0.2, nodes=4).set_input_offset(
-        np.ones(robot.nu)
-    )
+    # only the terminal costs hold a term: no model is changed
+    opt = TrajectoryOptimizer(robot, [TorqueRegularization(1e-3)], [ZMPMarginCost(0.02)], horizon=0.2, nodes=4)
+    with pytest.raises(InvalidArgumentError, match="external force"):
+        opt.set_input_offset(np.ones(robot.nu))
+    assert all(m.differential.input_offset is None for m in opt.running_models)
+    with pytest.raises(InvalidArgumentError, match="external force"):  # at construction, not at the first period
+        MPCController(robot, [ZMPMarginCost(0.02)], [], horizon=0.2, nodes=4, disturbance=lambda t, q, v: 0 * q)
+    free = TrajectoryOptimizer(robot, [TorqueRegularization(1e-3)], [], horizon=0.2, nodes=4)
+    free.set_input_offset(np.ones(robot.nu))
+    assert all(np.array_equal(m.differential.input_offset, np.ones(robot.nu)) for m in free.running_models)
 
 
 def test_bad_input_and_casters():

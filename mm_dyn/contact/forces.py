@@ -61,6 +61,14 @@ from .ground_forces import GroundForces
 from .kernels import KERNELS_AVAILABLE, ground_from_multipliers
 from .stability import convex_hull
 
+
+def _read_only(mu) -> np.ndarray:
+    """μ as a read-only float array: edited in place, the μ N rows of Z would silently keep the old values."""
+    out = np.array(mu, dtype=float)
+    out.setflags(write=False)
+    return out
+
+
 _SKEW_Z = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
 
 
@@ -84,7 +92,7 @@ class GroundModel:
         self.names = tuple(c.name for c in contacts)
         self.kinds = tuple(c.kind for c in contacts)
         self.floor = floor
-        self._mu = mu
+        self._mu = _read_only(mu)
         model = robot.model
         self.model = model
         self.data = model.createData()
@@ -167,12 +175,12 @@ class GroundModel:
 
     @property
     def mu(self) -> np.ndarray:
-        """Friction coefficient μ_i per contact, shape (m,) [-]."""
+        """Friction coefficient μ_i per contact, shape (m,) [-] (read-only: set a new array, as Z keeps μ N rows)."""
         return self._mu
 
     @mu.setter
     def mu(self, value: np.ndarray) -> None:
-        self._mu = value
+        value = self._mu = _read_only(value)
         if self._ff is not None:  # the μ N rows of Z; a new array, as a copy.copy of the model shares Z
             m = self.m
             Z = self._Z.copy()
@@ -289,8 +297,16 @@ class GroundModel:
     def free_flyer_solve(self, q, v, tau, c: float, s: float):
         """(ν_ff, data) of the KKT solve on the free-flyer body model at (q, v, τ) (bolted contacts only).
 
-        ``data.ddq`` holds ν'_ff (its planar columns :attr:`_ff_cols` are the body model's ν') and
-        ``data.lambda_c`` the multipliers, on which :attr:`_Z` gives every ground force.
+        Args:
+            q: Minimal coordinates, shape (n,); ``c``, ``s``: cos and sin of its heading.
+            v: Reduced velocity, shape (nv,).
+            tau: Inputs, shape (nu,) [N·m, N].
+
+        Returns:
+            ν_ff, shape (n + 3,) [m/s, rad/s] (a new array, or the work buffer ``_ff_nu`` overwritten by the next
+            call), and the model's data: ``data.ddq`` holds ν'_ff (its planar columns :attr:`_ff_cols` are the
+            body model's ν') and ``data.lambda_c`` the multipliers [N, N·m], on which :attr:`_Z` gives every
+            ground force (longitudinal, lateral, normal, μ N [N]; F [N], M [N·m] in the platform frame).
         """
         robot = self.robot
         ff, fdata = self._ff, self._ff_data

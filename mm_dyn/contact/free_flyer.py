@@ -16,12 +16,12 @@ import pinocchio as pin
 
 from ..body_frame import tree_on_base
 
-#: Entries of the free-flyer body model's velocity that hold the planar body model's ν: (v_x, v_y, ω_z) of
-#: the base, then the joint speeds (offset by 3); call ``planar_columns(n)`` for a robot with n coordinates.
-
 
 def planar_columns(n: int) -> np.ndarray:
-    """Indices of ν (planar body model, n entries) in the free-flyer body model's velocity (n + 3 entries)."""
+    """Indices of ν (planar body model, n entries) in the free-flyer body model's velocity (n + 3 entries).
+
+    (v_x, v_y, ω_z) of the base go to entries 0, 1 and 5, the joint speeds to 6, 7, ...: shape (n,).
+    """
     return np.r_[0, 1, 5, 6 : n + 3]
 
 

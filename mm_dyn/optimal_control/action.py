@@ -149,6 +149,13 @@ class ReducedDynamicsModel(crocoddyl.DifferentialActionModelAbstract):
 
     @input_offset.setter
     def input_offset(self, value: np.ndarray | None) -> None:
+        self._check_input_offset(value)
+        self._input_offset = value
+        # whether the node's v' (and derivatives) are the stability terms' too (full model, no offset)
+        self._reusable = self._offers and self.variant == "full" and value is None
+
+    def _check_input_offset(self, value) -> None:
+        """Raises InvalidArgumentError for an offset where the stability terms are among the costs."""
         if value is not None and self._offers:
             raise InvalidArgumentError(
                 "input_offset",
@@ -157,9 +164,6 @@ class ReducedDynamicsModel(crocoddyl.DifferentialActionModelAbstract):
                 "stands for an external force, which the ground forces (mm_dyn.contact) do not take; leave the "
                 "terms out of this problem, or check the run's ground forces afterwards",
             )
-        self._input_offset = value
-        # whether the node's v' (and derivatives) are the stability terms' too (full model, no offset)
-        self._reusable = self._offers and self.variant == "full" and value is None
 
     def _u_dyn(self, u) -> np.ndarray:
         u = np.asarray(u, dtype=float)
@@ -266,6 +270,8 @@ class IntegratedReducedModel(crocoddyl.ActionModelAbstract):
         except SingularConfigurationError:
             # a trial step of the line search left the valid states (NaN/inf): Crocoddyl rejects
             # a NaN cost and shortens the step
+            if ground:
+                diff._ground_terms.release()
             data.xnext = np.full(x.shape, np.nan)
             data.cost = math.nan
             return

@@ -88,28 +88,35 @@ class GroundCosts:
         self.terms = list(terms)
         self.shared = self.terms[0].terms
         self._node = None
-        kinds, params = [], []
+        kinds = []
         for c in self.terms:
             if isinstance(c, ZMPMarginCost):
                 kinds.append(ZMP)
-                params.append(c.margin)
             elif isinstance(c, FrictionCost):
                 kinds.append(FRICTION)
-                params.append(c.margin)
             elif isinstance(c, MinNormalForceCost):
                 kinds.append(MIN_NORMAL)
-                params.append(c.minimum)
             else:  # a term of another kind: each term's own value
                 kinds = None
                 break
         self.kernel = KERNELS_AVAILABLE and kinds is not None
-        if self.kernel:
-            t = self.shared
-            weights = [c.weight for c in self.terms]
-            self.consts = np.concatenate(([t.h], t.inward.ravel(), t.inward_offset, params, weights)).astype(float)
-            k = len(t.inward_offset)
-            traction = t.traction.astype(np.int64)
-            self.layout = np.concatenate(([t.m, k, len(kinds)], traction, kinds)).astype(np.int64)
+        self.kinds = kinds
+        self.stale = True  # the constants are (re)built from the terms' weights and margins on the next values()
+        for c in self.terms:  # a term's __setattr__ marks its owners stale when a weight or margin changes
+            c.__dict__.setdefault("_owners", []).append(self)
+
+    def _build(self) -> None:
+        """The kernel's constants from the terms' current weights and margins (see :func:`node_costs`)."""
+        from .stability import FrictionCost, ZMPMarginCost  # noqa: PLC0415 (a cycle)
+
+        t = self.shared
+        params = [c.margin if isinstance(c, (ZMPMarginCost, FrictionCost)) else c.minimum for c in self.terms]
+        weights = [c.weight for c in self.terms]
+        self.consts = np.concatenate(([t.h], t.inward.ravel(), t.inward_offset, params, weights)).astype(float)
+        traction = t.traction.astype(np.int64)
+        self.layout = np.concatenate(([t.m, len(t.inward_offset), len(self.kinds)], traction, self.kinds))
+        self.layout = self.layout.astype(np.int64)
+        self.stale = False
 
     def keep(self, q: np.ndarray, v: np.ndarray, u: np.ndarray) -> None:
         """After the node's calc (its :meth:`~mm_dyn.optimal_control.stability.GroundTerms.dynamics`): keep its
@@ -128,6 +135,8 @@ class GroundCosts:
         o = t.values(q, v, u, named=False).get("o")
         if not self.kernel or o is None:
             return [c.value(q, v, u) for c in self.terms]
+        if self.stale:
+            self._build()
         return node_costs(o, t.gm.mu, self.consts, self.layout).tolist()
 
 

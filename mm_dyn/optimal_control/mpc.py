@@ -53,6 +53,10 @@ class MPCController(Controller):
             node time t_k with the measured (q, v): a known input-space disturbance in the model,
             x' = f(x, τ + τ_b(t_k)) (see :meth:`TrajectoryOptimizer.set_input_offset`).
 
+    Raises:
+        InvalidArgumentError: a bad horizon, node count, iteration count or regularisation; a
+            ``disturbance`` with the stability terms among the costs (they take no input offset).
+
     Attributes:
         solve_times: Wall time of each sampling instant's solve, including the warm start
             and the reference updates [s].
@@ -100,6 +104,9 @@ class MPCController(Controller):
             integrator=integrator,
             torque_bounds=torque_bounds,
         )
+        if disturbance is not None:  # refused now, not at the first period: the stability terms take no offset
+            for m in [*self.optimizer.running_models, self.optimizer.terminal_model]:
+                m.differential._check_input_offset(np.zeros(robot.nu))
         self.period = self.optimizer.dt if period is None else as_positive("period", period)
         if self.period > self.optimizer.dt * (1 + 1e-9):
             raise InvalidArgumentError(

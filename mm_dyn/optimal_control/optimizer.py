@@ -140,6 +140,8 @@ class TrajectoryOptimizer:
             for m in models:
                 m.differential.input_offset = None
             return
+        for m in models:  # every model refuses, or none is changed
+            m.differential._check_input_offset(tau_b)
         arr = np.asarray(tau_b, dtype=float)
         if arr.ndim == 2:
             if arr.shape != (len(models), self.robot.nu) or not np.isfinite(arr).all():

@@ -313,6 +313,18 @@ def _all_hold(g: np.ndarray) -> bool:
 class _GroundInequality(CostTerm):
     """½ w Σ_i min(g_i(x, τ), 0)²: one-sided barrier on ground inequalities g ≥ 0 (base class)."""
 
+    #: Attributes whose change must reach the constants kept from them (here and in
+    #: :class:`~mm_dyn.optimal_control.ground_costs.GroundCosts`).
+    _PARAMETERS = frozenset({"weight", "margin", "minimum"})
+
+    def __setattr__(self, name, value) -> None:
+        super().__setattr__(name, value)
+        if name in self._PARAMETERS:
+            self.__dict__.pop("_offset", None)
+            self.__dict__.pop("_mu", None)
+            for owner in self.__dict__.get("_owners", ()):
+                owner.stale = True
+
     def bind(self, robot) -> None:
         super().bind(robot)
         cached = getattr(robot, "_ground_terms", None)

@@ -21,7 +21,9 @@ from .errors import StudyMismatchError, require
 #: Columns that identify a run, then its outcome; conditions and metrics follow, sorted.
 KEY_COLUMNS: tuple[str, ...] = ("run_id", "draw", "reference", "controller", "seed")
 STATUS_COLUMNS: tuple[str, ...] = ("status", "diverged", "error_type", "error", "t_end_s")
-_METRIC_PREFIXES = ("ee_", "joint_", "tau_", "slip_", "wall_", "min_", "max_", "ground_")
+_METRIC_PREFIXES = ("ee_", "joint_", "tau_", "slip_", "wall_")
+#: The ground-contact columns of a record (mm_dyn.studies.runner.ground_record), metrics too.
+_GROUND_COLUMNS = ("min_tip_over_margin_m", "max_friction_utilisation", "min_normal_N", "ground_contact")
 
 
 def to_frame(records):
@@ -31,8 +33,9 @@ def to_frame(records):
     if df.empty:
         return df
     cols = [c for c in df.columns if c not in KEY_COLUMNS + STATUS_COLUMNS]
-    conds = sorted(c for c in cols if not c.startswith(_METRIC_PREFIXES))
-    metrics = sorted(c for c in cols if c.startswith(_METRIC_PREFIXES))
+    metric = {c for c in cols if c.startswith(_METRIC_PREFIXES) or c in _GROUND_COLUMNS}
+    conds = sorted(c for c in cols if c not in metric)
+    metrics = sorted(metric)
     df = df[[*KEY_COLUMNS, *STATUS_COLUMNS, *conds, *metrics]]
     return df.sort_values("run_id", kind="stable").reset_index(drop=True)
 
