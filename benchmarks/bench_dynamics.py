@@ -57,6 +57,16 @@ def robots():
     )
 
 
+def random_state(robot, rng):
+    """(q, v, τ) drawn at random and their Pinocchio counterparts (q_pin, q', τ on every coordinate)."""
+    q = robot.random_configuration(rng)
+    v = rng.normal(size=robot.nv)
+    tau = rng.normal(size=robot.nu)
+    tau_full = np.zeros(robot.n)
+    tau_full[robot.input_indices] = tau
+    return q, v, tau, robot.to_pinocchio(q), robot.qdot(q, v), tau_full
+
+
 def per_call_us(fn, number: int, repeat: int = 5) -> float:
     """Best of ``repeat`` timings, in µs per call."""
     return min(timeit.repeat(fn, number=number, repeat=repeat)) / number * 1e6
@@ -94,13 +104,7 @@ def main() -> None:
     print("-" * len(header))
     for name, robot in robots():
         model, data = robot.model, robot.model.createData()
-        q = robot.random_configuration(rng)
-        v = rng.normal(size=robot.nv)
-        tau = rng.normal(size=robot.nu)
-        qp = robot.to_pinocchio(q)
-        qdot = robot.qdot(q, v)
-        tau_full = np.zeros(robot.n)
-        tau_full[robot.input_indices] = tau
+        q, v, tau, qp, qdot, tau_full = random_state(robot, rng)
         num = args.number
         calls = {
             "aba": lambda m=model, d=data, a=qp, b=qdot, t=tau_full: pin.aba(m, d, a, b, t),
@@ -136,12 +140,7 @@ def forward_only(number: int, rng) -> None:
     print("-" * len(header))
     for name, robot in robots():
         model, data = robot.model, robot.model.createData()
-        q = robot.random_configuration(rng)
-        v = rng.normal(size=robot.nv)
-        tau = rng.normal(size=robot.nu)
-        qp, qdot = robot.to_pinocchio(q), robot.qdot(q, v)
-        tau_full = np.zeros(robot.n)
-        tau_full[robot.input_indices] = tau
+        q, v, tau, qp, qdot, tau_full = random_state(robot, rng)
         t_aba, t_fd = paired_us(
             lambda m=model, d=data, a=qp, b=qdot, t=tau_full: pin.aba(m, d, a, b, t),
             lambda r=robot, a=q, b=v, t=tau: r.forward_dynamics(a, b, t),
@@ -162,13 +161,7 @@ def derivatives(number: int, rng) -> None:
     print("-" * len(header))
     for name, robot in robots():
         model, data = robot.model, robot.model.createData()
-        q = robot.random_configuration(rng)
-        v = rng.normal(size=robot.nv)
-        tau = rng.normal(size=robot.nu)
-        qp = robot.to_pinocchio(q)
-        qdot = robot.qdot(q, v)
-        tau_full = np.zeros(robot.n)
-        tau_full[robot.input_indices] = tau
+        q, v, tau, qp, qdot, tau_full = random_state(robot, rng)
         num = max(number // 5, 200)
         t_pin, t_der = paired_us(
             lambda m=model, d=data, a=qp, b=qdot, t=tau_full: _aba_derivatives(m, d, a, b, t),
@@ -201,9 +194,7 @@ def ground_forces_cost(number: int, rng, names=("planar_2dof", "mecanum_5dof", "
     for name, robot in robots():
         if name not in names:
             continue
-        q = robot.random_configuration(rng)
-        v = rng.normal(size=robot.nv)
-        tau = rng.normal(size=robot.nu)
+        q, v, tau = random_state(robot, rng)[:3]
         fd = lambda r=robot, a=q, b=v, t=tau: r.forward_dynamics(a, b, t)  # noqa: E731
         gf = lambda r=robot, a=q, b=v, t=tau: r.ground_forces(a, b, t)  # noqa: E731
         gm = lambda r=robot, a=q, b=v, t=tau: with_measures(r, a, b, t)  # noqa: E731

@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from ._jit import njit
+from .body_frame_kernels import axle_line_jet
 
 
 @njit
@@ -37,8 +38,8 @@ def _copy(dst, src):
 
 
 @njit
-def _velocities(N, dN, idx, mu, mudot, nu, a):
-    """ν = Ñ μ and a = Ñ μ' + Ñ'μ, Ñ' = Σ_k ∂Ñ/∂β_k ν[β_k], written into ``nu`` and ``a``."""
+def _velocities(N, dN, idx, mu, mudot, nu, a, Pb):
+    """ν = Ñ μ and a = Ñ μ' + Ñ'μ, Ñ' = Σ_k ∂Ñ/∂β_k ν[β_k], into ``nu`` and ``a``; Pb[k] = ∂Ñ/∂β_k μ, shape (p, n)."""
     n, nv = N.shape
     p = dN.shape[0]
     for i in range(n):
@@ -55,6 +56,7 @@ def _velocities(N, dN, idx, mu, mudot, nu, a):
             s = 0.0
             for j in range(nv):
                 s += dN[k, i, j] * mu[j]
+            Pb[k, i] = s
             a[i] += bd * s
 
 
@@ -86,7 +88,7 @@ def _caster_jet(q, mu, mudot, consts, bufs):
                 N[row, j] = H0[c, r, j] + co * hc + si * hs
                 dN[c, row, j] = sg * (co * hs - si * hc)
                 d2[c, r, j] = -(co * hc + si * hs)
-    _velocities(N, dN, swivels, mu, mudot, nu, acc)
+    _velocities(N, dN, swivels, mu, mudot, nu, acc, np.empty((p, len(nu))))
     for c in range(p):
         bd = nu[swivels[c]]
         for r in range(2):
@@ -112,15 +114,8 @@ def _body_configuration(q, qb):
 @njit
 def _line(lines, c, m, q):
     """(l, l') of line m of concurrency c at q (:func:`mm_dyn.steering._jet_scalars`), 6 floats."""
-    index = int(lines[c, m, 0])
-    ax, ay, px, py, sg = lines[c, m, 1], lines[c, m, 2], lines[c, m, 3], lines[c, m, 4], lines[c, m, 5]
-    if index < 0:
-        return -ay, ax, -ay * px + ax * py, 0.0, 0.0, 0.0
-    b = sg * q[index]
-    co, si = math.cos(b), math.sin(b)
-    mx, my = -(si * ax + co * ay), co * ax - si * ay
-    dx, dy = -sg * my, sg * mx
-    return mx, my, mx * px + my * py, dx, dy, dx * px + dy * py
+    ln = lines[c, m]
+    return axle_line_jet(ln[1], ln[2], ln[3], ln[4], ln[5], int(ln[0]), q)
 
 
 @njit
@@ -242,18 +237,14 @@ def _steered_jet(q, mu, mudot, consts, bufs):
                 if x != 0.0:
                     for j in range(nv):
                         dN[a, dep[i], j] -= x * DN[a, r, j]
-    _velocities(N, dN, idx, mu, mudot, nu, acc)
-    # H: Pb_a = ∂Ñ/∂β_a μ, Ñ'μ = Σ_a β'_a Pb_a
-    Pb = np.zeros((p, n))
+    # H: Pb_a = ∂Ñ/∂β_a μ (from _velocities), Ñ'μ = Σ_a β'_a Pb_a
+    Pb = np.empty((p, n))
+    _velocities(N, dN, idx, mu, mudot, nu, acc, Pb)
     ndm = np.zeros(n)
     for a in range(p):
         bd = nu[idx[a]]
         for i in range(n):
-            s = 0.0
-            for j in range(nv):
-                s += dN[a, i, j] * mu[j]
-            Pb[a, i] = s
-            ndm[i] += bd * s
+            ndm[i] += bd * Pb[a, i]
     rhs = np.zeros((p, k))
     for t in range(nm):
         at, r = moving_pos[t], moving[t]

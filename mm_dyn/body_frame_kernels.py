@@ -143,7 +143,16 @@ def _configuration_and_forces(q, tau, neg_damping, erows, n, work, o_qb, o_nu, o
 @njit
 def _line_jet(geom, g, beta_index, q):
     """(l, l') of an axle line (a_x, a_y, p_x, p_y, σ) = geom[g:g + 5] at q, as six floats."""
-    ax, ay, px, py, sg = geom[g], geom[g + 1], geom[g + 2], geom[g + 3], geom[g + 4]
+    return axle_line_jet(geom[g], geom[g + 1], geom[g + 2], geom[g + 3], geom[g + 4], beta_index, q)
+
+
+@njit
+def axle_line_jet(ax, ay, px, py, sg, beta_index, q):
+    """(l, l') of the axle line of direction (a_x, a_y) through (p_x, p_y) [m], steered by σ q[beta_index].
+
+    As :func:`mm_dyn.steering._jet_scalars`: l = (m, m · p) with m = ẑ × the axle direction at
+    the angle, l' its derivative in the angle (zero for a fixed axle, ``beta_index`` < 0); six floats.
+    """
     if beta_index < 0:
         return -ay, ax, -ay * px + ax * py, 0.0, 0.0, 0.0
     b = sg * q[beta_index]

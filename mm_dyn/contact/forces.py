@@ -295,7 +295,7 @@ class GroundModel:
         return np.zeros(3)
 
     def free_flyer_solve(self, q, v, tau, c: float, s: float):
-        """(ν_ff, data) of the KKT solve on the free-flyer body model at (q, v, τ) (bolted contacts only).
+        """(μ, ν_ff, data) of the KKT solve on the free-flyer body model at (q, v, τ) (bolted contacts only).
 
         Args:
             q: Minimal coordinates, shape (n,); ``c``, ``s``: cos and sin of its heading.
@@ -303,7 +303,8 @@ class GroundModel:
             tau: Inputs, shape (nu,) [N·m, N].
 
         Returns:
-            ν_ff, shape (n + 3,) [m/s, rad/s] (a new array, or the work buffer ``_ff_nu`` overwritten by the next
+            μ = Pᵀ v, shape (nv,) (``v`` itself where v holds no base rates); ν_ff, shape (n + 3,) [m/s, rad/s]
+            (a new array, or the work buffer ``_ff_nu`` overwritten by the next
             call), and the model's data: ``data.ddq`` holds ν'_ff (its planar columns :attr:`_ff_cols` are the
             body model's ν') and ``data.lambda_c`` the multipliers [N, N·m], on which :attr:`_Z` gives every
             ground force (longitudinal, lateral, normal, μ N [N]; F [N], M [N·m] in the platform frame).
@@ -313,18 +314,19 @@ class GroundModel:
         q_ff = self._ff_q
         q_ff[7:] = q[3:]
         if self._ff_plain and not robot._has_friction:  # ν = Ñ v, τ_b = E τ: inline (called per sample)
+            mu = v
             nu_ff = self._ff_N0.dot(v)
             tau_ff = self._ff_tau_E  # zero but on the input rows
             tau_ff[self._ff_E] = tau
         else:
-            _, nu, tau_b = robot._body_inputs(q, v, tau, c, s)
+            mu, nu, tau_b = robot._body_inputs(q, v, tau, c, s)
             nu_ff, tau_ff = self._ff_nu, self._ff_tau
             nu_ff[self._ff_cols] = nu
             tau_ff[self._ff_cols] = tau_b
         pin.crba(ff, fdata, q_ff)  # with the bias forces: cheaper than forwardDynamics' computeAllTerms
         pin.nonLinearEffects(ff, fdata, q_ff, nu_ff)
         pin.forwardDynamics(ff, fdata, tau_ff, self._ff_A, self._ff_gamma)
-        return nu_ff, fdata
+        return mu, nu_ff, fdata
 
     def compute(self, q, v, tau, vdot=None) -> GroundForces:  # noqa: PLR0915 (one state, inline)
         """The ground forces at (q, v) under inputs τ (and their accelerations v', if known), checked arrays."""
@@ -335,7 +337,7 @@ class GroundModel:
         if vdot is None and self._ff is not None:
             # one KKT solve on the free-flyer body model (mm_dyn.contact.free_flyer): the multipliers of the
             # wheel rows and of the flat-motion rows are the floor's wrench; every force is Z λ (module doc)
-            fdata = self.free_flyer_solve(q, v, tau, c, s)[1]
+            fdata = self.free_flyer_solve(q, v, tau, c, s)[2]
             m = self.m
             if self._kernel:  # the lines below in one compiled call (mm_dyn.contact.kernels)
                 o, util, w, finite = ground_from_multipliers(self._Z, fdata.lambda_c, x, y, c, s, h, m)

@@ -111,7 +111,7 @@ class GroundTerms:
         gm = self.gm
         phi = float(q[2])
         c, s = math.cos(phi), math.sin(phi)
-        nu_ff, fdata = gm.free_flyer_solve(q, v, u, c, s)
+        mu, nu_ff, fdata = gm.free_flyer_solve(q, v, u, c, s)
         n = self.n
         xdot = self._xdot
         xdot[:n] = nu_ff[gm._ff_cols]  # ν, then its base rates in the world
@@ -119,9 +119,6 @@ class GroundTerms:
         xdot[0], xdot[1] = c * b0 - s * b1, s * b0 + c * b1
         mudot = fdata.ddq[self._mu_cols]  # μ' = ν'_i
         if self.base_in_v:  # v' = P μ' + P' μ with μ = Pᵀ v
-            x, y = v[:2].tolist()
-            mu = v.copy()
-            mu[0], mu[1] = c * x + s * y, -s * x + c * y
             mudot = self.robot._vdot_from_mudot(mu, mudot, c, s)
         xdot[n:] = mudot
         # (longitudinal, lateral, normal, μ N, F, M) in the platform frame; the named values on demand (values())
@@ -320,10 +317,14 @@ class _GroundInequality(CostTerm):
     def __setattr__(self, name, value) -> None:
         super().__setattr__(name, value)
         if name in self._PARAMETERS:
-            self.__dict__.pop("_offset", None)
-            self.__dict__.pop("_mu", None)
+            self._forget()
             for owner in self.__dict__.get("_owners", ()):
                 owner.stale = True
+
+    def _forget(self) -> None:
+        """Drop the constants :meth:`_inequality` keeps from the parameters and the polygon (ZMP offset, μ)."""
+        self.__dict__.pop("_offset", None)
+        self.__dict__.pop("_mu", None)
 
     def bind(self, robot) -> None:
         super().bind(robot)
@@ -332,8 +333,7 @@ class _GroundInequality(CostTerm):
             cached = GroundTerms(robot)
             robot.__dict__["_ground_terms"] = cached
         self.terms = cached
-        self.__dict__.pop("_offset", None)  # the per-term constants of _inequality, from these terms
-        self.__dict__.pop("_mu", None)
+        self._forget()  # the per-term constants of _inequality came from the previous terms
 
     def _inequality(self, values, jacobians) -> tuple[np.ndarray, np.ndarray | None]:
         raise NotImplementedError
