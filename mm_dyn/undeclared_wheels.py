@@ -86,10 +86,11 @@ def candidate_wheels(desc) -> list[tuple[str, float, np.ndarray, str | None]]:
     """(joint, radius [m], position (3,) [m], caster swivel or None) of a description's wheel-like joints.
 
     For a URDF loaded without a platform: every revolute or continuous joint with a horizontal axis
-    whose link has a wheel radius in the description and whose rim is at the lowest rim of them all
-    (within 1 mm or 2 % of the radius), at the URDF's neutral configuration, and that hangs from the
-    root link directly, through prismatic joints (a suspension), or through one vertical revolute
-    joint (a caster's swivel, returned with it).
+    whose link has a wheel radius in the description, that hangs from the root link directly,
+    through prismatic joints (a suspension), or through one vertical revolute joint (a caster's
+    swivel, returned with it), and whose rim, at the URDF's neutral configuration, is at the lowest
+    rim of them all and no higher than the model's lowest frame (within 1 mm or 2 % of the radius:
+    a leg's hip joint is not a wheel, its foot is lower).
 
     Args:
         desc: A :class:`~mm_dyn.description.Description`.
@@ -129,7 +130,14 @@ def candidate_wheels(desc) -> list[tuple[str, float, np.ndarray, str | None]]:
     if not found:
         return []
     floor = min(p[2] - r for _, r, p, _ in found)
-    return [c for c in found if abs(c[2][2] - c[1] - floor) <= max(_FLOOR_TOLERANCE, 0.02 * c[1])]
+    pin.updateFramePlacements(model, data)
+    lowest = min(f.translation[2] for f in data.oMf)  # a leg's foot, say: then no rim is on the floor
+    return [
+        c
+        for c in found
+        if abs(c[2][2] - c[1] - floor) <= max(_FLOOR_TOLERANCE, 0.02 * c[1])
+        and c[2][2] - c[1] <= lowest + max(_FLOOR_TOLERANCE, 0.02 * c[1])
+    ]
 
 
 def describe_candidates(desc) -> str:

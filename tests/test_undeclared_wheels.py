@@ -55,7 +55,12 @@ def test_a_urdf_without_a_platform_names_its_wheel_like_joints():
         text = str(err.value)
         assert re.findall(r"'(\w+)' \(r = ", text) == wheels, text
         assert text.count("a caster (swivel") == casters
-        if name == "tiago":
+        if name == "tiago":  # (legged robots' hips, below, are not listed: their feet are lower)
             left, right = re.search(r"platform=mm_dyn\.DifferentialDrive\('(\w+)', '(\w+)'\)", text).groups()
             robot = mm_dyn.load(path, mm_dyn.DifferentialDrive(left, right), "arm_tool_link", package_dirs=dirs)
             assert robot.platform.wheel_names == tuple(wheels)
+    for name in ("go1", "anymal"):
+        path, dirs = mm_dyn.example_robot_data_urdf(name)
+        with pytest.raises(mm_dyn.InvalidArgumentError) as err:
+            mm_dyn.load(path, package_dirs=dirs)
+        assert "look like wheels" not in str(err.value)
